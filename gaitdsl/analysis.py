@@ -1,0 +1,160 @@
+"""Stage 3: exact analysis of a gait — stance intervals, class, validity, speeds, joints.
+
+Validity is decided on the exact stance intervals (`gaitdsl.stance`) with the rule
+evaluator (`gaitdsl.rules`); nothing is sampled. Joint checks use each shape's exact
+piecewise-polynomial form (`gaitdsl.shapes`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+from .errors import Diagnostic, diag
+from .model import Gait, Robot
+from .rules import Evaluator, rule_text
+from .shapes import Curve, ShapeProblem, build_curve
+from .stance import Interval, class_name, stance_intervals
+
+SPEED_MISMATCH = Fraction(1, 100)  # SPEC §1: warn above 1 %
+
+
+@dataclass(frozen=True)
+class Violation:
+    start: Fraction
+    end: Fraction
+    mask: int
+    reason: str
+
+
+@dataclass
+class StanceAnalysis:
+    """Stance intervals over a domain (a gait's cycle, or a transition's duration)."""
+
+    intervals: list[Interval]
+    min_count: int
+    max_count: int
+    violations: list[Violation]
+    min_margin: float | None  # metres, over intervals with a foot down
+    rule: str
+    dynamic: bool
+
+    @property
+    def valid(self) -> bool:
+        return self.dynamic or not self.violations
+
+    @property
+    def class_name(self) -> str:
+        return class_name(self.min_count)
+
+
+@dataclass
+class GaitAnalysis:
+    gait: Gait
+    stance: StanceAnalysis
+    ground_speeds: tuple[Fraction, ...] | None
+    curves: list[list[Curve]]  # [leg][joint]; empty when a shape failed
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+
+    @property
+    def ground_speed(self) -> Fraction | None:
+        g = self.ground_speeds
+        return sum(g) / len(g) if g else None
+
+    @property
+    def ok(self) -> bool:
+        """Valid and free of joint errors: fit to compile."""
+        return self.stance.valid and not any(d.severity == "error" for d in self.diagnostics)
+
+
+def analyse_intervals(intervals: list[Interval], robot: Robot, rule, dynamic: bool) -> StanceAnalysis:
+    ev = Evaluator(rule, robot.positions, robot.com)
+    violations = []
+    if not dynamic:
+        for iv in intervals:
+            if not ev.holds(iv.mask):
+                violations.append(Violation(iv.start, iv.end, iv.mask, ev.explain(iv.mask)))
+    min_margin = None
+    if all(p is not None for p in robot.positions):
+        values = [ev.margin(iv.mask).value for iv in intervals if iv.mask]
+        min_margin = min(values) if values else None
+    counts = [iv.count for iv in intervals]
+    return StanceAnalysis(intervals, min(counts), max(counts), violations, min_margin,
+                          rule_text(rule), dynamic)
+
+
+def legs_text(robot: Robot, mask: int) -> str:
+    legs = [leg.id for i, leg in enumerate(robot.legs) if mask >> i & 1]
+    return "{" + ", ".join(legs) + "}"
+
+
+def fmt_phase(x: Fraction) -> str:
+    return f"{float(x):.6g}"
+
+
+def analyse(gait: Gait) -> GaitAnalysis:
+    """Everything `check validity` and `report` say about one gait."""
+    robot = gait.robot
+    intervals = stance_intervals(gait.offsets, gait.duties)
+    stance = analyse_intervals(intervals, robot, gait.rule, gait.dynamic)
+    out = GaitAnalysis(gait, stance, gait.ground_speeds(), [])
+    ds = out.diagnostics
+    if stance.violations:
+        v = stance.violations[0]
+        more = len(stance.violations) - 1
+        ds.append(diag("G320", f"gait {gait.name!r} is invalid: {v.reason} on "
+                       f"[{fmt_phase(v.start)}, {fmt_phase(v.end)}) with legs {legs_text(robot, v.mask)} down"
+                       + (f" (and {more} more interval{'s' * (more > 1)})" if more else ""),
+                       gait.rule_span or gait.span,
+                       f"the rule is `{stance.rule}`; change offsets or duties, or the rule"))
+    if all(d == 0 for d in gait.duties):
+        ds.append(diag("G331", f"gait {gait.name!r} never puts a foot down", gait.span))
+    g = out.ground_speeds
+    if g:
+        mean = sum(g) / len(g)
+        if mean != 0 and (max(g) - min(g)) / abs(mean) > SPEED_MISMATCH:
+            fast = robot.legs[g.index(max(g))].id
+            slow = robot.legs[g.index(min(g))].id
+            ds.append(diag("G330", f"legs push at different ground speeds in gait {gait.name!r}: "
+                           f"leg {fast} at {float(max(g)):.4g} m/s, leg {slow} at {float(min(g)):.4g} m/s "
+                           f"({float((max(g) - min(g)) / abs(mean)) * 100:.3g} % apart); they will slip",
+                           gait.span, "make stride ∝ duty (γ = τ f / δ, paper eq. 9)"))
+    curves: list[list[Curve]] = []
+    failed = False
+    joint_problems: dict[tuple, list[str]] = {}  # (code, joint, message, span, hint) -> legs
+
+    def problem(code, leg, joint, message, span, hint=None):
+        joint_problems.setdefault((code, joint.name, message, span or gait.span, hint), []).append(leg.id)
+
+    f = float(gait.frequency)
+    for i, leg in enumerate(robot.legs):
+        row = []
+        for j, joint in enumerate(robot.joints):
+            shape = gait.shapes[i][j]
+            try:
+                c = build_curve(shape, gait.duties[i], joint)
+            except ShapeProblem as e:
+                failed = True
+                problem(e.code, leg, joint, e.message, shape.span, e.hint)
+                continue
+            row.append(c)
+            if joint.max_speed is not None:
+                speed = c.max_rate() * f
+                if speed > joint.max_speed * (1 + 1e-12):
+                    need = c.max_rate() / joint.max_speed
+                    problem("G310", leg, joint, f"reaches {speed:.4g} rad/s; its max speed is "
+                            f"{joint.max_speed:.4g} rad/s", shape.span,
+                            f"a period of at least {need:.4g} s keeps this shape within the limit")
+            if joint.kind == "limited" and joint.lower is not None:
+                lo, hi = c.angle_range()
+                if lo < joint.lower - 1e-12 or hi > joint.upper + 1e-12:
+                    problem("G311", leg, joint, f"moves over [{math.degrees(lo):.4g}°, {math.degrees(hi):.4g}°], "
+                            f"outside its range [{math.degrees(joint.lower):.4g}°, {math.degrees(joint.upper):.4g}°]",
+                            shape.span, "cubic keyframes can overshoot between keyframes; add keyframes or use linear")
+        curves.append(row)
+    for (code, jname, message, span, hint), legs in joint_problems.items():
+        who = f"leg{'s' * (len(legs) > 1)} {', '.join(legs)}"
+        ds.append(diag(code, f"{who}, joint {jname}: {message}", span, hint))
+    out.curves = [] if failed else curves
+    return out

@@ -1,0 +1,133 @@
+"""The library's front door: load → check → analyse → compile → emit, as plain functions.
+
+`gaitdsl.cli` is a thin layer over these; they never print and never exit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .analysis import GaitAnalysis, analyse
+from .check import Checked, build
+from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, Table, gait_table
+from .emit import EXTENSIONS, FORMATS, emit, write_all
+from .errors import Diagnostic, diag
+from .loader import UsageError, load as load_files
+from .report import gait_report
+
+
+@dataclass
+class Result:
+    """Everything one run knows: the model, the analyses, and all diagnostics."""
+
+    checked: Checked
+    gaits: dict[str, GaitAnalysis] = field(default_factory=dict)
+    transitions: dict = field(default_factory=dict)  # name -> TransitionAnalysis
+    reported: list[str] = field(default_factory=list)  # names declared in the files the user named
+
+    @property
+    def diagnostics(self) -> list[Diagnostic]:
+        out = list(self.checked.diagnostics.items)
+        for a in list(self.gaits.values()) + list(self.transitions.values()):
+            out.extend(a.diagnostics)
+        return out
+
+    @property
+    def errors(self) -> list[Diagnostic]:
+        return [d for d in self.diagnostics if d.severity == "error"]
+
+    @property
+    def sources(self) -> dict[str, str]:
+        return self.checked.program.sources
+
+    def reports(self) -> list[dict]:
+        """§4 reports (no tables) of the gaits and transitions the user named."""
+        out = []
+        for name in self.reported:
+            if name in self.gaits:
+                out.append(gait_report(self.gaits[name]))
+            elif name in self.transitions:
+                from .timeline import transition_report
+
+                out.append(transition_report(self.transitions[name]))
+        return out
+
+    def analysis(self, name: str):
+        return self.gaits.get(name) or self.transitions.get(name)
+
+
+def check(paths: list[str]) -> Result:
+    """Load, resolve and analyse every gait and transition in `paths` (and their imports).
+
+    Raises `UsageError` for a path that does not exist; source errors are collected in
+    `Result.diagnostics`, never raised.
+    """
+    program = load_files(paths)
+    checked = build(program)
+    res = Result(checked)
+    for name, g in checked.gaits.items():
+        res.gaits[name] = analyse(g)
+    if checked.transitions:
+        from .timeline import analyse_transition
+
+        for name, t in checked.transitions.items():
+            res.transitions[name] = analyse_transition(t, res.gaits)
+    for key in program.roots:
+        for name in checked.declared_in(key):
+            if (name in checked.gaits or name in checked.transitions) and name not in res.reported:
+                res.reported.append(name)
+    return res
+
+
+def table_of(res: Result, name: str, samples: int = DEFAULT_SAMPLES) -> Table:
+    if name in res.gaits:
+        return gait_table(res.gaits[name], samples)
+    from .timeline import transition_table
+
+    return transition_table(res.transitions[name], samples)
+
+
+INVALIDITY = ("G320", "G407")  # what --allow-invalid lets through
+
+
+def blocking_errors(res: Result, allow_invalid: bool) -> list[Diagnostic]:
+    return [d for d in res.errors if not (allow_invalid and d.code in INVALIDITY)]
+
+
+def compile_outputs(res: Result, out_dir: Path, formats: list[str], samples: int = DEFAULT_SAMPLES,
+                    allow_invalid: bool = False) -> list[tuple[Path, bytes]]:
+    """Bytes of every requested output; empty when anything blocks compilation."""
+    if not 1 <= samples <= MAX_SAMPLES:
+        raise UsageError(f"--samples must be between 1 and {MAX_SAMPLES}")
+    for f in formats:
+        if f not in FORMATS:
+            raise UsageError(f"unknown format {f!r}; formats: {', '.join(FORMATS)}")
+    if blocking_errors(res, allow_invalid):
+        return []
+    outputs: list[tuple[Path, bytes]] = []
+    for name in res.reported:
+        table = table_of(res, name, samples)
+        report = _report(res, name)
+        for f in formats:
+            outputs.append((out_dir / f"{name}.{EXTENSIONS[f]}", emit(f, report, table)))
+    return outputs
+
+
+def _report(res: Result, name: str) -> dict:
+    if name in res.gaits:
+        return gait_report(res.gaits[name])
+    from .timeline import transition_report
+
+    return transition_report(res.transitions[name])
+
+
+def compile_paths(paths: list[str], out_dir: str | Path = ".", formats: list[str] | None = None,
+                  samples: int = DEFAULT_SAMPLES, allow_invalid: bool = False) -> tuple[Result, list[Path]]:
+    """Check `paths` and write their tables; writes nothing when anything fails."""
+    res = check(paths)
+    outputs = compile_outputs(res, Path(out_dir), formats or ["json"], samples, allow_invalid)
+    if not outputs:
+        return res, []
+    write_all(outputs)
+    return res, [p for p, _ in outputs]

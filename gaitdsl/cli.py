@@ -1,0 +1,222 @@
+"""`gaitc`: a thin typer layer over `gaitdsl.api`.
+
+Exit status: 0 all good; 1 a source error, an invalid gait or transition, or no transition
+found; 2 bad usage. Diagnostics go to stderr (text) or into the JSON document (stdout).
+A user's mistake never produces a traceback; an internal error says so briefly (set
+GAITC_DEBUG=1 for the traceback).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from enum import Enum
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from .errors import format_text
+from .loader import UsageError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="gaitc: check, compile, plot and transition gaits written in the .gait language.")
+check_app = typer.Typer(add_completion=False, no_args_is_help=True, help="Checks.")
+app.add_typer(check_app, name="check")
+
+
+class Fmt(str, Enum):
+    text = "text"
+    json = "json"
+
+
+class OutFmt(str, Enum):
+    json = "json"
+    csv = "csv"
+    npz = "npz"
+    c = "c"
+    yaml = "yaml"
+
+
+def _emit_diagnostics(res, fmt: Fmt) -> None:
+    if fmt == Fmt.text:
+        for d in res.diagnostics:
+            typer.echo(format_text(d, res.sources), err=True)
+
+
+def _document(reports: list[dict], diagnostics) -> str:
+    return json.dumps({"gaitc": 1, "reports": reports, "diagnostics": [d.to_json() for d in diagnostics]},
+                      indent=2, ensure_ascii=False)
+
+
+def _guard(fn):
+    """Run a command body: usage errors exit 2, internal errors exit 3 without a traceback."""
+    try:
+        code = fn()
+    except UsageError as e:
+        typer.echo(f"gaitc: error: {e}", err=True)
+        raise typer.Exit(2)
+    except typer.Exit:
+        raise
+    except KeyboardInterrupt:
+        typer.echo("gaitc: interrupted", err=True)
+        raise typer.Exit(130)
+    except Exception as e:  # pragma: no cover - a bug in gaitc, not the user's mistake
+        if os.environ.get("GAITC_DEBUG"):
+            raise
+        typer.echo(f"gaitc: internal error: {type(e).__name__}: {e} (set GAITC_DEBUG=1 for details; "
+                   "please report it)", err=True)
+        raise typer.Exit(3)
+    raise typer.Exit(code)
+
+
+@check_app.command("validity")
+def check_validity(
+    paths: List[str] = typer.Argument(..., help="Files or folders (@rhex names a bundled library)."),
+    format: Fmt = typer.Option(Fmt.text, "--format", help="text or json."),
+) -> None:
+    """Say, exactly, whether every instant of each gait and transition is supported."""
+
+    def body() -> int:
+        from .api import check
+        from .report import gait_summary_line
+
+        res = check(paths)
+        if format == Fmt.json:
+            typer.echo(_document(res.reports(), res.diagnostics))
+        else:
+            _emit_diagnostics(res, format)
+            for name in res.reported:
+                if name in res.gaits:
+                    a = res.gaits[name]
+                    typer.echo(gait_summary_line(a))
+                    for v in a.stance.violations:
+                        typer.echo(f"    invalid on [{float(v.start):.6g}, {float(v.end):.6g}): {v.reason}")
+                else:
+                    from .timeline import transition_summary_line
+
+                    typer.echo(transition_summary_line(res.transitions[name]))
+        return 1 if res.errors else 0
+
+    _guard(body)
+
+
+@app.command("report")
+def report(
+    paths: List[str] = typer.Argument(..., help="Files or folders (@rhex names a bundled library)."),
+    format: Fmt = typer.Option(Fmt.text, "--format", help="text or json."),
+    html: Optional[Path] = typer.Option(None, "--html", help="Also write an offline HTML page with figures."),
+) -> None:
+    """Show each gait's stance-count table (paper Fig. 5/6), class, speeds and verdict."""
+
+    def body() -> int:
+        from .api import check
+        from .report import gait_text
+
+        res = check(paths)
+        if format == Fmt.json:
+            typer.echo(_document(res.reports(), res.diagnostics))
+        else:
+            _emit_diagnostics(res, format)
+            texts = []
+            for name in res.reported:
+                if name in res.gaits:
+                    texts.append(gait_text(res.gaits[name]))
+                else:
+                    from .timeline import transition_text
+
+                    texts.append(transition_text(res.transitions[name]))
+            typer.echo("\n\n".join(texts))
+        if html is not None:
+            from .html import write_html
+
+            write_html(res, html)
+        return 1 if res.errors else 0
+
+    _guard(body)
+
+
+@app.command("compile")
+def compile_cmd(
+    paths: List[str] = typer.Argument(..., help="Files or folders (@rhex names a bundled library)."),
+    out: Path = typer.Option(Path("."), "-o", "--out", help="Output folder."),
+    formats: List[OutFmt] = typer.Option([OutFmt.json], "-f", "--format", help="json, csv, npz, c, yaml (repeatable)."),
+    samples: int = typer.Option(1000, "--samples", help="Samples per table."),
+    allow_invalid: bool = typer.Option(False, "--allow-invalid", help="Compile invalid gaits too."),
+) -> None:
+    """Write checked lookup tables, DIR/NAME.EXT per gait or transition, atomically."""
+
+    def body() -> int:
+        from .api import blocking_errors, check, compile_outputs
+        from .emit import write_all
+
+        res = check(paths)
+        outputs = compile_outputs(res, out, [f.value for f in formats], samples, allow_invalid)
+        _emit_diagnostics(res, Fmt.text)
+        if blocking_errors(res, allow_invalid):
+            typer.echo("gaitc: nothing written", err=True)
+            return 1
+        write_all(outputs)
+        for p, _ in outputs:
+            typer.echo(f"wrote {p}")
+        return 1 if res.errors and not allow_invalid else 0
+
+    _guard(body)
+
+
+@app.command("transition")
+def transition_cmd(
+    a: Optional[str] = typer.Argument(None, help="File with the source gait."),
+    b: Optional[str] = typer.Argument(None, help="File with the target gait."),
+    from_: Optional[str] = typer.Option(None, "--from", help="Source gait name (when A has several)."),
+    to: Optional[str] = typer.Option(None, "--to", help="Target gait name (when B has several)."),
+    out: Optional[Path] = typer.Option(None, "-o", "--out", help="Output .gait file (or folder with --all)."),
+    format: Fmt = typer.Option(Fmt.text, "--format", help="text or json."),
+    all_: Optional[str] = typer.Option(None, "--all", help="Every ordered pair of gaits in this folder."),
+    no_speed_match: bool = typer.Option(False, "--no-speed-match", help="Run B at its own period."),
+    max_cycles: int = typer.Option(3, "--max-cycles", help="Cycles of each gait considered for switches."),
+    order: Optional[str] = typer.Option(None, "--order", help="Switching order constraint, e.g. '1 4, 2 5, 3 6'."),
+    include_dynamic: bool = typer.Option(False, "--include-dynamic", help="With --all: include `valid when always` gaits."),
+    jobs: int = typer.Option(0, "--jobs", help="With --all: worker processes (0 = one per core)."),
+) -> None:
+    """Generate a verified transition from gait A to gait B (paper section IV-B)."""
+
+    def body() -> int:
+        from .transition import run_transition_cli
+
+        return run_transition_cli(a=a, b=b, from_=from_, to=to, out=out, fmt=format.value, all_dir=all_,
+                                  speed_match=not no_speed_match, max_cycles=max_cycles, order=order,
+                                  include_dynamic=include_dynamic, jobs=jobs)
+
+    _guard(body)
+
+
+@app.command("plot")
+def plot_cmd(
+    path: Optional[str] = typer.Argument(None, help="A .gait file (gait or transition)."),
+    out: Optional[Path] = typer.Option(None, "-o", "--out", help="OUT.png or OUT.svg (a folder with --all)."),
+    name: Optional[str] = typer.Option(None, "--name", help="Which declaration, when the file has several."),
+    all_: Optional[str] = typer.Option(None, "--all", help="Plot every gait and transition under this folder."),
+) -> None:
+    """Draw the paper's figures: leg diagram, footfalls, stance count, transitions."""
+
+    def body() -> int:
+        from .plot import run_plot_cli
+
+        return run_plot_cli(path=path, out=out, name=name, all_dir=all_)
+
+    _guard(body)
+
+
+def main() -> None:  # console entry point
+    try:
+        app()
+    except SystemExit:
+        raise
+    finally:
+        sys.stdout.flush()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,132 @@
+"""Stage 4: checked lookup tables.
+
+A `Table` holds plain numpy arrays with documented shapes:
+  grid      [S]        phase k/S (gaits) or time in seconds (transitions)
+  position  [S, L, J]  joint angle, rad, unwrapped (a rotary joint gains 2π per cycle)
+  velocity  [S, L, J]  exact time derivative of position, rad/s
+  contact   [S, L]     uint8, 1 in stance
+Before a table is returned it is verified against the exact model (`verify_gait_table`):
+contacts against the exact stance intervals computed independently, positions continuous
+and periodic. A table that fails verification is a bug in gaitc, never silently written.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from .analysis import GaitAnalysis
+from .stance import Interval
+
+DEFAULT_SAMPLES = 1000
+MAX_SAMPLES = 1_000_000
+
+
+class TableError(AssertionError):
+    """A compiled table disagrees with the exact model (an internal error)."""
+
+
+@dataclass(frozen=True)
+class Table:
+    kind: str  # "gait" | "transition"
+    grid: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    contact: np.ndarray
+    legs: tuple[str, ...]
+    joints: tuple[str, ...]
+    period_s: float  # gait period, or the transition's duration
+
+    @property
+    def samples(self) -> int:
+        return len(self.grid)
+
+
+def _local_phase(k: np.ndarray, n: int, offset: Fraction, duty: Fraction):
+    """Exact local phase of samples k/n: (u as float, in stance, before the offset)."""
+    p, q = offset.numerator, offset.denominator
+    a, b = duty.numerator, duty.denominator
+    big = n * q * max(a, b, 1) > 2 ** 62
+    kk = k.astype(object) if big else k.astype(np.int64)
+    num = (kk * q - p * n) % (n * q)  # u = num / (n q), exactly
+    stance = num * b < a * n * q
+    wrapped = kk * q < p * n
+    u = (num.astype(float) if not big else np.array([float(Fraction(int(x), n * q)) for x in num]))
+    if not big:
+        u = u / (n * q)
+    return u, np.asarray(stance, dtype=bool), np.asarray(wrapped, dtype=bool)
+
+
+def gait_table(a: GaitAnalysis, samples: int = DEFAULT_SAMPLES) -> Table:
+    """Sample a checked gait at phases k/samples, k = 0..samples-1, and verify the result."""
+    g = a.gait
+    robot = g.robot
+    n_legs, n_joints = len(robot.legs), len(robot.joints)
+    k = np.arange(samples)
+    grid = k / samples
+    contact = np.zeros((samples, n_legs), dtype=np.uint8)
+    pos = np.zeros((samples, n_legs, n_joints))
+    vel = np.zeros((samples, n_legs, n_joints))
+    f = float(g.frequency)
+    for i in range(n_legs):
+        u, stance, wrapped = _local_phase(k, samples, g.offsets[i], g.duties[i])
+        contact[:, i] = stance
+        d = float(g.duties[i])
+        # keep float u on the side of the liftoff knot that the exact test decided
+        u = np.where(stance & (u >= d), np.nextafter(d, 0.0), u)
+        u = np.where(~stance & (u < d), d, u)
+        for j, joint in enumerate(robot.joints):
+            theta, dtheta = a.curves[i][j].evaluate(u)
+            if joint.kind == "rotary":
+                theta = theta - 2 * math.pi * wrapped
+            pos[:, i, j] = theta
+            vel[:, i, j] = dtheta * f
+    table = Table("gait", grid, pos, vel, contact, tuple(robot.leg_ids),
+                  tuple(j.name for j in robot.joints), float(g.period))
+    verify_gait_table(a, table)
+    return table
+
+
+def contact_from_intervals(intervals: list[Interval], n_legs: int, samples: int, scale: Fraction = Fraction(1),
+                           times: list[Fraction] | None = None) -> np.ndarray:
+    """Contacts at samples k/samples·scale from swept intervals (independent of per-leg tests)."""
+    out = np.zeros((samples, n_legs), dtype=np.uint8)
+    for iv in intervals:
+        lo = math.ceil(iv.start * samples / scale)
+        hi = math.ceil(iv.end * samples / scale)
+        lo, hi = max(lo, 0), min(hi, samples)
+        if hi > lo:
+            bits = np.array([(iv.mask >> i) & 1 for i in range(n_legs)], dtype=np.uint8)
+            out[lo:hi] = bits
+    return out
+
+
+def verify_gait_table(a: GaitAnalysis, t: Table) -> None:
+    """Check a gait table against the exact model; raise TableError on any disagreement."""
+    g = a.gait
+    expect = contact_from_intervals(a.stance.intervals, len(g.robot.legs), t.samples)
+    if not np.array_equal(expect, t.contact):
+        bad = np.argwhere(expect != t.contact)[0]
+        raise TableError(f"contact at sample {bad[0]}, leg {t.legs[bad[1]]} disagrees with the exact stance set")
+    if t.position.size == 0:
+        return
+    if not (np.all(np.isfinite(t.position)) and np.all(np.isfinite(t.velocity))):
+        raise TableError("non-finite table entry")
+    # continuity: consecutive samples move by at most max|θ'|·Δφ, including across the wrap
+    f = float(g.frequency)
+    for i in range(len(t.legs)):
+        for j, joint in enumerate(g.robot.joints):
+            col = t.position[:, i, j]
+            step = a.curves[i][j].max_rate() / t.samples
+            turn = 2 * math.pi if joint.kind == "rotary" else 0.0
+            closed = np.append(col, col[0] + turn)
+            jumps = np.abs(np.diff(closed))
+            tol = step * (1 + 1e-9) + 1e-9
+            if jumps.max() > tol:
+                k = int(jumps.argmax())
+                raise TableError(f"leg {t.legs[i]} joint {joint.name} jumps {jumps.max():.3g} rad at sample {k}")
+            if np.abs(t.velocity[:, i, j]).max() > a.curves[i][j].max_rate() * f * (1 + 1e-9) + 1e-9:
+                raise TableError(f"leg {t.legs[i]} joint {joint.name} velocity exceeds its exact bound")

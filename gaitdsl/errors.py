@@ -1,0 +1,219 @@
+"""Error codes, diagnostics and their formatting.
+
+One registry (`CODES`) holds every code gaitc can emit; `docs/errors.md` is generated from
+it (`python -m gaitdsl.errors`), and a test keeps the two in step. Codes are stable once
+published: add new ones, never renumber.
+
+Groups: G1xx syntax and files, G2xx names and imports, G3xx gait semantics, G4xx
+transitions, G5xx resource limits.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Iterable, Literal
+
+Severity = Literal["error", "warning"]
+
+
+@dataclass(frozen=True)
+class ErrorCode:
+    code: str
+    title: str
+    severity: Severity
+    example: str  # a short bad snippet, shown in docs/errors.md
+
+
+def _registry(*codes: ErrorCode) -> dict[str, ErrorCode]:
+    out: dict[str, ErrorCode] = {}
+    for c in codes:
+        assert c.code not in out, c.code
+        out[c.code] = c
+    return out
+
+
+CODES: dict[str, ErrorCode] = _registry(
+    # ---- G1xx: syntax and files
+    ErrorCode("G101", "unexpected character", "error", 'gait g on r { period 0.5 s $ }'),
+    ErrorCode("G102", "unexpected token", "error", "gait g on r { period 0.5 s offset }"),
+    ErrorCode("G103", "unexpected end of file (an unclosed `{`?)", "error", "robot r { leg 1"),
+    ErrorCode("G104", "file is not valid UTF-8", "error", "(bytes 0xff 0xfe …)"),
+    ErrorCode("G105", "number is not finite or out of range", "error", "duty 1e999999"),
+    ErrorCode("G106", "file cannot be read", "error", 'import "a_folder"'),
+    # ---- G2xx: names and imports
+    ErrorCode("G201", "imported file not found", "error", 'import "missing.gait"'),
+    ErrorCode("G202", "import cycle", "error", 'import "a.gait"  # inside a.gait\'s own import chain'),
+    ErrorCode("G203", "duplicate name", "error", "gait walk on r {…}\ngait walk on r {…}"),
+    ErrorCode("G204", "unknown robot", "error", "gait walk on rhx {…}"),
+    ErrorCode("G205", "unknown leg", "error", "leg 7 duty 0.5   # robot has legs 1–6"),
+    ErrorCode("G206", "unknown group", "error", "valid when stance(lft) >= 1"),
+    ErrorCode("G207", "unknown shape", "error", "shape hip = walk_clok"),
+    ErrorCode("G208", "unknown gait", "error", "from tripd at 0"),
+    ErrorCode("G209", "unknown joint", "error", "shape knee = buehler(…)   # robot has only `hip`"),
+    ErrorCode("G210", "duplicate leg, joint or group in a robot", "error", "leg 1\nleg 1"),
+    ErrorCode("G211", "a keyword cannot be a name", "error", "gait stance on r {…}"),
+    ErrorCode("G212", "unknown bundled library", "error", 'import "@rhx/rhex.gait"'),
+    # ---- G3xx: gait semantics
+    ErrorCode("G301", "wrong number of values", "error", "offset 0 0.5 0   # robot has 6 legs"),
+    ErrorCode("G302", "missing unit", "error", "period 0.5"),
+    ErrorCode("G303", "unit of the wrong kind", "error", "period 0.5 m"),
+    ErrorCode("G304", "unit on a unitless value", "error", "duty 0.5 s"),
+    ErrorCode("G305", "duty factor outside [0, 1]", "error", "duty 1.2"),
+    ErrorCode("G306", "set twice", "error", "duty 0.5\nduty 0.6"),
+    ErrorCode("G307", "missing setting", "error", "gait g on r { offset 0 }   # no duty, no period"),
+    ErrorCode("G308", "shape not usable here", "error", "shape wing = buehler(…)   # on a limited joint"),
+    ErrorCode("G309", "bad keyframes", "error", "keyframes linear { stance 1.5: 0 deg }"),
+    ErrorCode("G310", "joint exceeds its max speed", "warning", "period 0.05 s   # hip needs 120 rad/s"),
+    ErrorCode("G311", "limited joint leaves its range", "error", "keyframes linear { stance 0: 90 deg }   # limited(-45 deg, 45 deg)"),
+    ErrorCode("G312", "margin rule needs foot positions", "error", "valid when margin >= 0.02 m   # legs lack `at`"),
+    ErrorCode("G313", "non-positive period or frequency", "error", "period 0 s"),
+    ErrorCode("G314", "bad shape parameter", "error", "buehler(sweep 40 deg, centre 0 deg)"),
+    ErrorCode("G315", "bad rule", "error", "valid when stance >= 2.5"),
+    ErrorCode("G316", "division by zero", "error", "offset 1/0"),
+    ErrorCode("G320", "gait is invalid", "error", "valid when stance >= 4   # tripod has 3 legs down"),
+    ErrorCode("G330", "legs push at different ground speeds", "warning", "stride 0.2 m\nduty 0.5 0.6 0.5 0.6 0.5 0.6"),
+    ErrorCode("G331", "gait never touches the ground", "warning", "duty 0"),
+    # ---- G4xx: transitions
+    ErrorCode("G401", "not a liftoff instant of the source gait", "error", "leg 1 flight 0.2 s -> 0.5 s"),
+    ErrorCode("G402", "not a touchdown instant of the target gait", "error", "leg 1 flight 0.33 s -> 0.5 s"),
+    ErrorCode("G403", "a leg must switch exactly once", "error", "(leg 3 has no `flight` or `pause` line)"),
+    ErrorCode("G404", "stance pauses are forbidden on this robot", "error", "leg 1 pause 0.1 s -> 0.3 s   # robot: stance pause forbidden"),
+    ErrorCode("G405", "pause does not join the two gaits", "error", "leg 1 pause 0.1 s -> 0.3 s   # leg in flight at 0.1 s"),
+    ErrorCode("G406", "end is before the last switch", "error", "end 0.5 s   # leg 4 touches down at 1.32 s"),
+    ErrorCode("G407", "transition is invalid", "error", "(stance count drops to 2 at 0.40 s)"),
+    ErrorCode("G408", "gaits are on different robots", "error", "transition t on rhex { from rise_tripod at 0 … }"),
+    ErrorCode("G409", "retimed flight exceeds a joint's max speed", "error", "leg 1 flight 0.33 s -> 0.34 s"),
+    ErrorCode("G410", "touchdown before liftoff", "error", "leg 1 flight 0.5 s -> 0.3 s"),
+    ErrorCode("G411", "missing transition setting", "error", "(no `from`, `to` or `end` line)"),
+    ErrorCode("G412", "no valid transition exists", "error", "gaitc transition walk.gait impossible.gait"),
+    # ---- G5xx: resource limits
+    ErrorCode("G501", "file too large", "error", "(a file over the size limit)"),
+    ErrorCode("G502", "too many legs", "error", "(a robot with more legs than the limit)"),
+    ErrorCode("G503", "imports nested too deeply", "error", "(an import chain deeper than the limit)"),
+    ErrorCode("G504", "nesting too deep", "error", "valid when not not not … stance >= 3"),
+)
+
+
+@dataclass(frozen=True)
+class Span:
+    """A 1-based source range; `end_column` is one past the last character (as Lark)."""
+
+    file: str
+    line: int
+    column: int
+    end_line: int
+    end_column: int
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    code: str
+    message: str
+    span: Span | None
+    hint: str | None = None
+    severity: Severity = "error"
+    notes: tuple[str, ...] = field(default=())
+
+    def to_json(self) -> dict:
+        s = self.span
+        return {
+            "code": self.code,
+            "severity": self.severity,
+            "message": self.message,
+            "file": s.file if s else None,
+            "line": s.line if s else None,
+            "column": s.column if s else None,
+            "end_line": s.end_line if s else None,
+            "end_column": s.end_column if s else None,
+            "hint": self.hint,
+        }
+
+
+def diag(code: str, message: str, span: Span | None, hint: str | None = None,
+         notes: Iterable[str] = ()) -> Diagnostic:
+    """Make a diagnostic with the registry's severity for `code`."""
+    return Diagnostic(code, message, span, hint, CODES[code].severity, tuple(notes))
+
+
+class GaitError(Exception):
+    """Raised once with every diagnostic collected for a run (sqlglot-style)."""
+
+    def __init__(self, diagnostics: Iterable[Diagnostic]):
+        self.diagnostics = list(diagnostics)
+        first = self.diagnostics[0].message if self.diagnostics else "error"
+        super().__init__(first)
+
+
+class Collector:
+    """Collects diagnostics; `raise_if_errors` raises them all at once."""
+
+    def __init__(self) -> None:
+        self.items: list[Diagnostic] = []
+
+    def add(self, code: str, message: str, span: Span | None, hint: str | None = None,
+            notes: Iterable[str] = ()) -> None:
+        self.items.append(diag(code, message, span, hint, notes))
+
+    def extend(self, ds: Iterable[Diagnostic]) -> None:
+        self.items.extend(ds)
+
+    @property
+    def errors(self) -> list[Diagnostic]:
+        return [d for d in self.items if d.severity == "error"]
+
+    def raise_if_errors(self) -> None:
+        if self.errors:
+            raise GaitError(self.items)
+
+
+# ----------------------------------------------------------------- formatting
+
+def format_text(d: Diagnostic, sources: dict[str, str] | None = None) -> str:
+    """`path:line:col: error[CODE]: message`, the source line, a caret under the span, a hint."""
+    sources = sources or {}
+    where = f"{d.span.file}:{d.span.line}:{d.span.column}: " if d.span else "gaitc: "
+    out = [f"{where}{d.severity}[{d.code}]: {d.message}"]
+    if d.span is not None:
+        text = sources.get(d.span.file)
+        if text is not None:
+            lines = text.splitlines()
+            if 1 <= d.span.line <= len(lines):
+                src = lines[d.span.line - 1]
+                start = d.span.column
+                end = d.span.end_column if d.span.end_line == d.span.line else len(src) + 1
+                width = max(1, end - start)
+                gutter = f"{d.span.line:>4} | "
+                out.append(gutter + src)
+                pad = "".join(c if c == "\t" else " " for c in src[: start - 1])
+                out.append(" " * (len(gutter) - 2) + "| " + pad + "^" * width)
+    for n in d.notes:
+        out.append(f"  note: {n}")
+    if d.hint:
+        out.append(f"  hint: {d.hint}")
+    return "\n".join(out)
+
+
+def format_json(ds: Iterable[Diagnostic]) -> str:
+    return json.dumps([d.to_json() for d in ds], indent=2)
+
+
+def errors_markdown() -> str:
+    """The error-code reference, generated from `CODES`."""
+    groups = {"1": "Syntax and files", "2": "Names and imports", "3": "Gait semantics",
+              "4": "Transitions", "5": "Resource limits"}
+    out = ["# gaitc error codes", "",
+           "Generated from `gaitdsl/errors.py` by `python -m gaitdsl.errors > docs/errors.md`;",
+           "a test fails when this file and the registry disagree. Codes are stable.", ""]
+    current = None
+    for c in CODES.values():
+        g = c.code[1]
+        if g != current:
+            current = g
+            out += [f"## G{g}xx — {groups[g]}", ""]
+        out += [f"### {c.code}: {c.title} ({c.severity})", "", "```", c.example, "```", ""]
+    return "\n".join(out)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print(errors_markdown(), end="")

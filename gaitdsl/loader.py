@@ -1,0 +1,208 @@
+"""Files and imports: which `.gait` files a run reads, each parsed once.
+
+Paths beginning with `@` name bundled libraries (`@rhex`, `@rise/tripod_up.gait`), on the
+command line and in `import`. A file is shown in diagnostics and reports by the path the
+user gave (or the `@…` path), and identified internally by its resolved path, so a file
+imported from several places is loaded once.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import ast
+from .errors import Collector, GaitError, Span
+from .parse import parse_text
+from .resources import bundled_names, library_root, resolve_bundled
+
+MAX_FILE_BYTES = 4 * 1024 * 1024
+MAX_IMPORT_DEPTH = 64
+
+
+class UsageError(Exception):
+    """A bad command-line path (exit status 2), not a source error."""
+
+
+@dataclass
+class LoadedFile:
+    key: str  # resolved path
+    display: str  # as shown to the user
+    text: str
+    module: ast.Module | None  # None when it failed to parse
+    imports: list[str] = field(default_factory=list)  # keys, in import order
+
+
+@dataclass
+class Program:
+    files: dict[str, LoadedFile] = field(default_factory=dict)
+    roots: list[str] = field(default_factory=list)  # keys of the files the user named
+    diagnostics: Collector = field(default_factory=Collector)
+
+    @property
+    def sources(self) -> dict[str, str]:
+        return {f.display: f.text for f in self.files.values()}
+
+    def visible(self, key: str) -> list[str]:
+        """The file itself and everything it imports, transitively (its scope)."""
+        cache = self.__dict__.setdefault("_visible_cache", {})
+        if key not in cache:
+            cache[key] = self._visible(key)
+        return cache[key]
+
+    def _visible(self, key: str) -> list[str]:
+        seen: list[str] = []
+        stack = [key]
+        while stack:
+            k = stack.pop()
+            if k in seen or k not in self.files:
+                continue
+            seen.append(k)
+            stack.extend(reversed(self.files[k].imports))
+        return seen
+
+    def order(self) -> list[str]:
+        """All loaded files, imports before importers (deterministic)."""
+        out: list[str] = []
+        done: set[str] = set()
+
+        def visit(k: str, active: set[str]) -> None:
+            if k in done or k in active or k not in self.files:
+                return
+            active.add(k)
+            for dep in self.files[k].imports:
+                visit(dep, active)
+            active.discard(k)
+            done.add(k)
+            out.append(k)
+
+        for k in self.roots:
+            visit(k, set())
+        for k in sorted(self.files):
+            visit(k, set())
+        return out
+
+
+def _display_bundled(path: Path) -> str | None:
+    try:
+        rel = path.resolve().relative_to(library_root().resolve())
+    except ValueError:
+        return None
+    return "@" + rel.as_posix()
+
+
+def expand_paths(paths: list[str]) -> list[tuple[Path, str]]:
+    """Command-line PATHs → (file, display) pairs; raises UsageError for a bad path."""
+    out: list[tuple[Path, str]] = []
+    for p in paths:
+        if p.startswith("@"):
+            real = resolve_bundled(p)
+            if real is None or not real.exists():
+                raise UsageError(f"no bundled library or file {p!r} (bundled: "
+                                 + ", ".join("@" + n for n in bundled_names()) + ")")
+            base_display = p.rstrip("/")
+        else:
+            real = Path(p)
+            if not real.exists():
+                raise UsageError(f"no such file or folder: {p}")
+            base_display = p
+        if real.is_dir():
+            files = sorted(f for f in real.rglob("*.gait") if f.is_file())
+            if not files:
+                raise UsageError(f"no .gait files under {p}")
+            for f in files:
+                rel = f.relative_to(real).as_posix()
+                out.append((f, base_display.rstrip("/") + "/" + rel))
+        else:
+            out.append((real, base_display))
+    return out
+
+
+def load(paths: list[str]) -> Program:
+    """Read and parse the named files and all they import. Never raises for source errors:
+    they are collected in `program.diagnostics`."""
+    prog = Program()
+    for path, display in expand_paths(paths):
+        key = _load_file(prog, path, display, [], None)
+        if key is not None and key not in prog.roots:
+            prog.roots.append(key)
+    return prog
+
+
+def _read(path: Path, display: str, where: Span | None, col: Collector) -> str | None:
+    try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            col.add("G501", f"{display} is {size} bytes; the limit is {MAX_FILE_BYTES}", where,
+                    "split the file; gait files are small")
+            return None
+        data = path.read_bytes()
+    except IsADirectoryError:
+        col.add("G106", f"{display} is a folder, not a .gait file", where)
+        return None
+    except OSError as e:
+        col.add("G106", f"cannot read {display}: {e.strerror}", where)
+        return None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        before = data[: e.start].decode("utf-8", "replace")
+        line = before.count("\n") + 1
+        column = len(before) - (before.rfind("\n") + 1) + 1
+        col.add("G104", f"{display} is not valid UTF-8 (byte 0x{data[e.start]:02x})",
+                Span(display, line, column, line, column + 1), "save the file as UTF-8")
+        return None
+
+
+def _load_file(prog: Program, path: Path, display: str, stack: list[str], where: Span | None) -> str | None:
+    key = str(path.resolve())
+    if key in prog.files:
+        return key
+    if len(stack) >= MAX_IMPORT_DEPTH:
+        prog.diagnostics.add("G503", f"imports nested deeper than {MAX_IMPORT_DEPTH} files", where)
+        return None
+    text = _read(path, display, where, prog.diagnostics)
+    if text is None:
+        return None
+    text = text.removeprefix("\ufeff")
+    lf = LoadedFile(key, display, text, None)
+    prog.files[key] = lf
+    try:
+        lf.module = parse_text(text, display)
+    except GaitError as e:
+        prog.diagnostics.extend(e.diagnostics)
+        return key
+    for imp in lf.module.imports:
+        target, tdisplay = _resolve_import(imp.path, path, display)
+        if target is None:
+            prog.diagnostics.add("G212", f"no bundled library {imp.path.split('/')[0]!r}", imp.span,
+                                 "bundled: " + ", ".join("@" + n for n in bundled_names()))
+            continue
+        tkey = str(target.resolve())
+        if tkey == key or tkey in stack:
+            chain = [prog.files[k].display for k in stack[stack.index(tkey):]] if tkey in stack else []
+            cycle = " -> ".join(chain + [display, tdisplay])
+            prog.diagnostics.add("G202", f"import cycle: {cycle}", imp.span,
+                                 "remove one of the imports; shared declarations can live in a third file")
+            continue
+        if not target.exists():
+            prog.diagnostics.add("G201", f"imported file not found: {imp.path}", imp.span,
+                                 f"looked for {tdisplay} (import paths are relative to the importing file)")
+            continue
+        dep = _load_file(prog, target, tdisplay, stack + [key], imp.span)
+        if dep is not None and dep not in lf.imports:
+            lf.imports.append(dep)
+    return key
+
+
+def _resolve_import(spec: str, importer: Path, importer_display: str) -> tuple[Path | None, str]:
+    if spec.startswith("@"):
+        real = resolve_bundled(spec)
+        return real, spec
+    target = importer.parent / spec
+    bundled = _display_bundled(target) if _display_bundled(importer) else None
+    if bundled:
+        return target, bundled
+    disp_dir = os.path.dirname(importer_display)
+    return target, os.path.normpath(os.path.join(disp_dir, spec)) if disp_dir else os.path.normpath(spec)

@@ -1,0 +1,115 @@
+"""The semantic model: validated, immutable robots, shapes, gaits and transitions.
+
+Units are resolved here: phases and duty factors are exact fractions of a cycle, times are
+exact seconds, lengths exact metres (`Fraction`); angles are radians and speeds rad/s
+(floats, since degrees involve π). Per-leg vectors are tuples in leg order.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict
+
+from .errors import Span
+from .rules import Rule
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", arbitrary_types_allowed=True)
+
+
+class Leg(_Model):
+    id: str
+    label: str | None = None
+    position: tuple[Fraction, Fraction] | None = None  # metres, body frame (x fwd, y left)
+
+
+class Joint(_Model):
+    name: str
+    kind: Literal["rotary", "limited"]
+    lower: float | None = None  # rad, limited joints only
+    upper: float | None = None
+    max_speed: float | None = None  # rad/s
+
+
+class Robot(_Model):
+    name: str
+    source: str
+    span: Span
+    legs: tuple[Leg, ...]
+    joints: tuple[Joint, ...] = ()
+    com: tuple[Fraction, Fraction] = (Fraction(0), Fraction(0))
+    groups: tuple[tuple[str, int], ...] = ()  # (name, leg bitmask)
+    rule: Rule
+    rule_span: Span | None = None
+    stance_pause_allowed: bool = False
+
+    @property
+    def leg_ids(self) -> list[str]:
+        return [leg.id for leg in self.legs]
+
+    @property
+    def positions(self) -> tuple[tuple[Fraction, Fraction] | None, ...]:
+        return tuple(leg.position for leg in self.legs)
+
+
+class Shape(_Model):
+    """A joint trajectory over local phase u ∈ [0, 1) (u = 0 touchdown, u = δ liftoff)."""
+
+    kind: Literal["buehler", "linear", "cubic"]
+    sweep: float | None = None  # buehler, rad
+    center: float | None = None  # buehler, rad
+    keys: tuple[tuple[Literal["stance", "flight"], Fraction, float], ...] = ()  # (part, U, rad)
+    span: Span | None = None
+
+
+class Gait(_Model):
+    name: str
+    source: str
+    span: Span
+    robot: Robot
+    period: Fraction  # seconds
+    offsets: tuple[Fraction, ...]  # ρᵢ in [0, 1)
+    duties: tuple[Fraction, ...]  # δᵢ in [0, 1]
+    strides: tuple[Fraction, ...] | None = None  # τᵢ metres
+    shapes: tuple[tuple[Shape, ...], ...] = ()  # [leg][joint]
+    rule: Rule
+    rule_span: Span | None = None
+    dynamic: bool = False  # `valid when always`
+
+    @property
+    def frequency(self) -> Fraction:
+        return 1 / self.period
+
+    def ground_speeds(self) -> tuple[Fraction, ...] | None:
+        """γᵢ = τᵢ f / δᵢ (eq. 9) in m/s; None without strides or with a zero duty."""
+        if self.strides is None or any(d == 0 for d in self.duties):
+            return None
+        f = self.frequency
+        return tuple(t * f / d for t, d in zip(self.strides, self.duties))
+
+
+class LegSwitch(_Model):
+    leg: int  # index in leg order
+    kind: Literal["flight", "pause"]
+    start: Fraction  # seconds since the transition began
+    end: Fraction
+    span: Span | None = None
+
+
+class Transition(_Model):
+    name: str
+    source: str
+    span: Span
+    robot: Robot
+    source_gait: Gait
+    target_gait: Gait
+    source_phase: Fraction
+    target_phase: Fraction
+    target_period: Fraction
+    switches: tuple[LegSwitch, ...]  # one per leg, in leg order
+    end: Fraction
+    rule: Rule
+    rule_span: Span | None = None

@@ -1,0 +1,363 @@
+"""Stage 1: text → syntax tree (`gaitdsl.ast`), with friendly syntax errors.
+
+The Lark LALR parser keeps positions (`propagate_positions=True`) and is cached on disk
+(`cache=True`) so start-up stays light. A syntax error becomes one located diagnostic with
+a stable code, the expected tokens in words, and a hint for the common cases.
+"""
+
+from __future__ import annotations
+
+import re
+from fractions import Fraction
+from functools import lru_cache
+
+from lark import Lark, Token, Tree
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from . import ast
+from .errors import Diagnostic, GaitError, Span, diag
+from .resources import grammar_file
+
+KEYWORDS = frozenset(
+    """import robot leg at joint rotary limited max speed com group valid when stance pause
+    allowed forbidden or and not always margin gait on period frequency stride offset duty
+    shape buehler keyframes linear cubic flight transition from to target end""".split()
+)
+UNITS = ("deg", "rad", "s", "ms", "Hz", "m", "cm", "mm", "rad/s", "deg/s")
+MAX_EXPONENT = 400  # |exponent| of a decimal literal; beyond this a Fraction gets huge
+
+_TERMINAL_WORDS = {
+    "NUM": "a number",
+    "NAME": "a name",
+    "LEG_INT": "a leg id",
+    "UNIT": "a unit",
+    "STRING": "a quoted string",
+    "CMP": "a comparison (>=, >, <=, <, ==)",
+    "PAUSE_MODE": "`allowed` or `forbidden`",
+    "INTERP": "`linear` or `cubic`",
+    "$END": "end of file",
+}
+
+
+@lru_cache(maxsize=1)
+def parser() -> Lark:
+    return Lark(
+        grammar_file().read_text(encoding="utf-8"),
+        parser="lalr",
+        lexer="contextual",
+        propagate_positions=True,
+        maybe_placeholders=True,
+        cache=True,
+    )
+
+
+def _span(file: str, obj) -> Span:
+    if isinstance(obj, Token):
+        return Span(file, obj.line, obj.column, obj.end_line, obj.end_column)
+    m = obj.meta
+    if getattr(m, "empty", True):
+        return Span(file, 1, 1, 1, 1)
+    return Span(file, m.line, m.column, m.end_line, m.end_column)
+
+
+def _join(a: Span, b: Span) -> Span:
+    return Span(a.file, a.line, a.column, b.end_line, b.end_column)
+
+
+class _Builder:
+    """Turns the Lark tree of one file into `ast` nodes, collecting number errors."""
+
+    def __init__(self, file: str):
+        self.file = file
+        self.errors: list[Diagnostic] = []
+
+    def sp(self, obj) -> Span:
+        return _span(self.file, obj)
+
+    # ---------------------------------------------------------- leaves
+    def name(self, tok: Token) -> ast.Name:
+        return ast.Name(str(tok), self.sp(tok))
+
+    def decl_name(self, tok: Token) -> ast.Name:
+        """A name being declared: keywords are refused here (SPEC §2)."""
+        n = self.name(tok)
+        if n.text in KEYWORDS:
+            self.errors.append(diag("G211", f"`{n.text}` is a keyword and cannot be used as a name",
+                                    n.span, f"choose another name, e.g. `{n.text}_1`"))
+        return n
+
+    def decimal(self, tok: Token) -> Fraction:
+        text = str(tok)
+        m = re.search(r"[eE]([+-]?\d+)$", text)
+        if m and abs(int(m.group(1))) > MAX_EXPONENT:
+            self.errors.append(diag("G105", f"number {text} is out of range", self.sp(tok),
+                                    f"exponents are limited to ±{MAX_EXPONENT}"))
+            return Fraction(0)
+        return Fraction(text)
+
+    def num(self, tree: Tree) -> ast.Num:
+        top, bottom = tree.children
+        value = self.decimal(top)
+        text = str(top)
+        if bottom is not None:
+            d = self.decimal(bottom)
+            text = f"{top}/{bottom}"
+            if d == 0:
+                self.errors.append(diag("G316", f"{text} divides by zero", self.sp(tree)))
+                d = Fraction(1)
+            value = value / d
+        return ast.Num(value, text, self.sp(tree))
+
+    def unit(self, tree: Tree | None) -> ast.Unit | None:
+        if tree is None:
+            return None
+        tok = tree.children[0]
+        return ast.Unit(str(tok), self.sp(tok))
+
+    def values(self, tree: Tree) -> ast.Values:
+        *nums, unit = tree.children
+        return ast.Values(tuple(self.num(n) for n in nums), self.unit(unit), self.sp(tree))
+
+    def quantity(self, tree: Tree) -> ast.Values:
+        n, unit = tree.children
+        return ast.Values((self.num(n),), self.unit(unit), self.sp(tree))
+
+    def leg_id(self, tree: Tree) -> ast.Name:
+        return self.name(tree.children[0])
+
+    def point(self, tree: Tree) -> ast.Point:
+        x, y, unit = tree.children
+        return ast.Point(self.num(x), self.num(y), self.unit(unit), self.sp(tree))
+
+    # ---------------------------------------------------------- rules
+    def rule(self, t: Tree) -> ast.RuleNode:
+        s = self.sp(t)
+        if t.data == "always":
+            return ast.Always(s)
+        if t.data == "and_":
+            return ast.And(self.rule(t.children[0]), self.rule(t.children[1]), s)
+        if t.data == "or_":
+            return ast.Or(self.rule(t.children[0]), self.rule(t.children[1]), s)
+        if t.data == "not_":
+            return ast.Not(self.rule(t.children[0]), s)
+        if t.data == "comparison":
+            ref, op, n, unit = t.children
+            group = None
+            if ref.data == "stance_ref" and ref.children[0] is not None:
+                group = self.name(ref.children[0])
+            qty = "stance" if ref.data == "stance_ref" else "margin"
+            return ast.Compare(qty, group, str(op), self.num(n), self.unit(unit), s)
+        raise AssertionError(t.data)  # pragma: no cover - grammar and builder disagree
+
+    def valid(self, t: Tree) -> ast.ValidDecl:
+        return ast.ValidDecl(self.rule(t.children[0]), self.sp(t))
+
+    # ---------------------------------------------------------- shapes
+    def shape(self, t: Tree) -> ast.ShapeExpr:
+        s = self.sp(t)
+        if t.data == "shape_ref":
+            return ast.ShapeRef(self.name(t.children[0]), s)
+        if t.data == "buehler":
+            args = []
+            for a in t.children:
+                if a is None:
+                    continue
+                nm, n, unit = a.children
+                args.append(ast.ShapeArg(self.name(nm), self.num(n), self.unit(unit), self.sp(a)))
+            return ast.Buehler(tuple(args), s)
+        if t.data == "keyframes":
+            interp, *keys = t.children
+            out = []
+            for k in keys:
+                at, angle, unit = k.children
+                part = "stance" if k.data == "stance_key" else "flight"
+                out.append(ast.Keyframe(part, self.num(at), self.num(angle), self.unit(unit), self.sp(k)))
+            return ast.Keyframes(str(interp), tuple(out), s)
+        raise AssertionError(t.data)  # pragma: no cover
+
+    # ---------------------------------------------------------- declarations
+    def robot(self, t: Tree) -> ast.RobotDecl:
+        name, *items = t.children
+        out = []
+        for it in items:
+            s = self.sp(it)
+            k = it.data
+            if k == "leg_decl":
+                lid, label, at = it.children
+                out.append(ast.LegDecl(self.decl_name(lid.children[0]), _unquote(label) if label is not None else None,
+                                       self.point(at) if at is not None else None, s))
+            elif k == "joint_decl":
+                jname, kind, speed = it.children
+                lo = hi = None
+                if kind.data == "limited":
+                    lo_n, lo_u, hi_n, hi_u, both_u = kind.children
+                    lo_unit = self.unit(lo_u) or self.unit(both_u)
+                    hi_unit = self.unit(hi_u) or self.unit(both_u)
+                    lo = ast.Values((self.num(lo_n),), lo_unit, self.sp(lo_n))
+                    hi = ast.Values((self.num(hi_n),), hi_unit, self.sp(hi_n))
+                out.append(ast.JointDecl(self.decl_name(jname), kind.data, lo, hi,
+                                         self.quantity(speed) if speed is not None else None, s))
+            elif k == "com_decl":
+                out.append(ast.ComDecl(self.point(it.children[0]), s))
+            elif k == "group_decl":
+                gname, *legs = it.children
+                out.append(ast.GroupDecl(self.decl_name(gname), tuple(self.leg_id(x) for x in legs), s))
+            elif k == "valid_decl":
+                out.append(self.valid(it))
+            elif k == "pause_decl":
+                out.append(ast.PauseDecl(str(it.children[0]) == "allowed", s))
+        return ast.RobotDecl(self.decl_name(name), tuple(out), self.sp(t), self.file)
+
+    def gait_setting(self, it: Tree, leg: ast.Name | None, span: Span) -> ast.GaitSetting:
+        key = it.data.removesuffix("_item")
+        if key == "shape":
+            joint, expr = it.children
+            return ast.GaitSetting("shape", self.shape(expr), leg, self.name(joint), span)
+        child = it.children[0]
+        val = self.values(child) if child.data == "values" else self.quantity(child)
+        return ast.GaitSetting(key, val, leg, None, span)
+
+    def gait(self, t: Tree) -> ast.GaitDecl:
+        name, robot, *items = t.children
+        settings, rules = [], []
+        for it in items:
+            if it.data == "valid_decl":
+                rules.append(self.valid(it))
+            elif it.data == "leg_item":
+                lid, setting = it.children
+                settings.append(self.gait_setting(setting, self.leg_id(lid), self.sp(it)))
+            else:
+                settings.append(self.gait_setting(it, None, self.sp(it)))
+        return ast.GaitDecl(self.decl_name(name), self.name(robot), tuple(settings), tuple(rules),
+                            self.sp(t), self.file)
+
+    def transition(self, t: Tree) -> ast.TransitionDecl:
+        name, robot, *items = t.children
+        src, dst, tper, switches, end, rules = [], [], [], [], [], []
+        for it in items:
+            s = self.sp(it)
+            k = it.data
+            if k == "from_item":
+                src.append((self.name(it.children[0]), self.num(it.children[1]), s))
+            elif k == "to_item":
+                dst.append((self.name(it.children[0]), self.num(it.children[1]), s))
+            elif k == "target_period_item":
+                tper.append((self.quantity(it.children[0]), s))
+            elif k == "end_item":
+                end.append((self.quantity(it.children[0]), s))
+            elif k == "valid_decl":
+                rules.append(self.valid(it))
+            elif k == "switch_item":
+                lid, kind, a, au, b, bu = it.children
+                switches.append(ast.Switch(self.leg_id(lid), "flight" if kind.data == "flight_kind" else "pause",
+                                           self.num(a), self.unit(au), self.num(b), self.unit(bu), s))
+        return ast.TransitionDecl(self.decl_name(name), self.name(robot), tuple(src), tuple(dst), tuple(tper),
+                                  tuple(switches), tuple(end), tuple(rules), self.sp(t), self.file)
+
+    def module(self, tree: Tree) -> ast.Module:
+        imports, decls = [], []
+        for it in tree.children:
+            k = it.data
+            if k == "import_decl":
+                imports.append(ast.Import(_unquote(it.children[0]), self.sp(it.children[0])))
+            elif k == "robot_decl":
+                decls.append(self.robot(it))
+            elif k == "gait_decl":
+                decls.append(self.gait(it))
+            elif k == "shape_decl":
+                nm, expr = it.children
+                decls.append(ast.ShapeDecl(self.decl_name(nm), self.shape(expr), self.sp(it), self.file))
+            elif k == "transition_decl":
+                decls.append(self.transition(it))
+        return ast.Module(self.file, tuple(imports), tuple(decls))
+
+
+def _unquote(tok) -> str:
+    s = str(tok)[1:-1]
+    return re.sub(r"\\(.)", r"\1", s)
+
+
+def parse_text(text: str, file: str = "<string>") -> ast.Module:
+    """Parse one file's text; raises `GaitError` with located diagnostics."""
+    try:
+        tree = parser().parse(text)
+    except UnexpectedInput as e:
+        raise GaitError([_syntax_diagnostic(e, text, file)]) from None
+    b = _Builder(file)
+    module = b.module(tree)
+    if b.errors:
+        raise GaitError(b.errors)
+    return module
+
+
+# ----------------------------------------------------------------- syntax errors
+
+def _describe_expected(names) -> list[str]:
+    p = parser()
+    words = set()
+    for n in names:
+        if n in _TERMINAL_WORDS:
+            words.add(_TERMINAL_WORDS[n])
+            continue
+        try:
+            pat = p.get_terminal(n).pattern
+        except KeyError:
+            words.add(n)
+            continue
+        words.add(f"`{pat.value}`" if pat.type == "str" else n.lower())
+    return sorted(words)
+
+
+def _hint(expected: set[str], got: str | None) -> str | None:
+    if got is not None and got.lower() in ("nan", "inf", "infinity"):
+        return "numbers are finite decimals (0.63, -0.15, 1e-3) or fractions (2/3)"
+    if "UNIT" in expected and got is not None and re.fullmatch(r"[A-Za-z/]+", got):
+        return "units are: " + ", ".join(UNITS)
+    if got is not None and got in KEYWORDS and ("NAME" in expected or "LEG_INT" in expected):
+        return f"`{got}` is a keyword and cannot be used as a name"
+    if "PERIOD" in expected and "DUTY" in expected:
+        return ("a gait block holds: period, frequency, stride, offset, duty, shape J = …, "
+                "leg ID …, valid when …")
+    if "JOINT" in expected and "GROUP" in expected:
+        return "a robot block holds: leg, joint, com at, group, valid when, stance pause"
+    if "FROM" in expected and "END" in expected:
+        return ("a transition block holds: from G at X, to G at X, target period, "
+                "leg ID flight|pause T1 -> T2, end T, valid when")
+    return None
+
+
+def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
+    line, col = max(1, e.line or 1), max(1, e.column or 1)
+    if isinstance(e, UnexpectedCharacters):
+        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else ""
+        span = Span(file, line, col, line, col + 1)
+        allowed = set(e.allowed or ())
+        if ch == '"':
+            return diag("G102", "unterminated or misplaced string", span,
+                        "strings are written in double quotes on one line")
+        word = re.match(r"[A-Za-z_][A-Za-z0-9_]*", text[e.pos_in_stream:])
+        if word:
+            w = word.group(0)
+            span = Span(file, line, col, line, col + len(w))
+            return diag("G102", f"unexpected word `{w}`", span, _hint(allowed, w))
+        # the lexer's `allowed` is every terminal of the language: too long to be useful
+        return diag("G101", f"unexpected character {ch!r}", span,
+                    _hint(allowed, ch) or "see the language reference in docs/language.md")
+    if isinstance(e, UnexpectedEOF) or (isinstance(e, UnexpectedToken) and e.token.type == "$END"):
+        lines = text.splitlines() or [""]
+        last = len(lines)
+        span = Span(file, last, len(lines[-1]) + 1, last, len(lines[-1]) + 2)
+        exp = _describe_expected(getattr(e, "expected", None) or ())
+        return diag("G103", "unexpected end of file" + (f"; expected {', '.join(exp)}" if exp else ""),
+                    span, "a block opened with `{` must be closed with `}`")
+    assert isinstance(e, UnexpectedToken)
+    tok = e.token
+    expected = set(e.accepts or e.expected or ())
+    span = Span(file, tok.line, tok.column, tok.end_line or tok.line, tok.end_column or tok.column + 1)
+    got = str(tok)
+    exp = _describe_expected(expected)
+    if got in KEYWORDS and ("NAME" in expected or "LEG_INT" in expected):
+        return diag("G211", f"`{got}` is a keyword and cannot be used as a name", span,
+                    "choose another name, e.g. `" + got + "_1`")
+    msg = f"unexpected `{got}`" + (f"; expected {', '.join(exp)}" if exp else "")
+    return diag("G102", msg, span, _hint(expected, got))

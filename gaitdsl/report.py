@@ -1,0 +1,141 @@
+"""Reports: the JSON document of SPEC §4 and the text a person reads (paper Fig. 5/6 as a table).
+
+Exact values (fractions) become floats (the nearest double) only here.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from .analysis import GaitAnalysis, StanceAnalysis
+from .model import Robot
+
+SCHEMA_VERSION = 1
+
+
+def _f(x) -> float:
+    return float(x)
+
+
+def legs_of(robot: Robot, mask: int) -> list[str]:
+    return [leg.id for i, leg in enumerate(robot.legs) if mask >> i & 1]
+
+
+def stance_json(s: StanceAnalysis, robot: Robot) -> dict:
+    return {
+        "min": s.min_count,
+        "max": s.max_count,
+        "class": s.class_name,
+        "intervals": [{"start": _f(iv.start), "end": _f(iv.end), "count": iv.count, "legs": legs_of(robot, iv.mask)}
+                      for iv in s.intervals],
+    }
+
+
+def validity_json(s: StanceAnalysis, robot: Robot) -> dict:
+    out = {
+        "valid": s.valid,
+        "rule": s.rule,
+        "violations": [{"start": _f(v.start), "end": _f(v.end), "count": v.mask.bit_count(),
+                        "legs": legs_of(robot, v.mask), "reason": v.reason} for v in s.violations],
+    }
+    if s.dynamic:
+        out["note"] = "dynamic"
+    if s.min_margin is not None:
+        out["min_margin_m"] = s.min_margin
+    return out
+
+
+def gait_report(a: GaitAnalysis) -> dict:
+    """The §4 report of a gait, without its table."""
+    g = a.gait
+    r = g.robot
+    out: dict = {
+        "gaitc": SCHEMA_VERSION,
+        "kind": "gait",
+        "name": g.name,
+        "robot": r.name,
+        "source": g.source,
+        "legs": r.leg_ids,
+        "leg_labels": [leg.label for leg in r.legs],
+        "period_s": _f(g.period),
+        "frequency_hz": _f(g.frequency),
+        "offset": [_f(x) for x in g.offsets],
+        "duty": [_f(x) for x in g.duties],
+    }
+    if g.strides is not None:
+        out["stride_m"] = [_f(x) for x in g.strides]
+    if a.ground_speeds is not None:
+        out["ground_speed_m_s"] = _f(a.ground_speed)
+        out["ground_speed_per_leg_m_s"] = [_f(x) for x in a.ground_speeds]
+    out["stance"] = stance_json(a.stance, r)
+    out["validity"] = validity_json(a.stance, r)
+    if r.joints and a.curves:
+        f = float(g.frequency)
+        joints = []
+        for j, joint in enumerate(r.joints):
+            peak = max(a.curves[i][j].max_rate() for i in range(len(r.legs))) * f
+            entry = {"name": joint.name, "kind": joint.kind, "peak_speed_rad_s": peak}
+            if joint.max_speed is not None:
+                entry["max_speed_rad_s"] = joint.max_speed
+            joints.append(entry)
+        out["joints"] = joints
+    out["diagnostics"] = [d.to_json() for d in a.diagnostics]
+    return out
+
+
+# ----------------------------------------------------------------- text
+
+def num(x: Fraction | float, digits: int = 6) -> str:
+    return f"{float(x):.{digits}g}"
+
+
+def stance_table_text(s: StanceAnalysis, robot: Robot, unit: str = "phase") -> list[str]:
+    width = max(4, max(len(" ".join(legs_of(robot, iv.mask))) for iv in s.intervals))
+    head = f"    {'start':>10}  {'end':>10}  {'count':>5}  {'legs down':<{width}}"
+    lines = [f"  stance intervals ({unit}):", head]
+    bad = {(v.start, v.end) for v in s.violations}
+    for iv in s.intervals:
+        flag = "  ✗ invalid" if (iv.start, iv.end) in bad else ""
+        lines.append(f"    {num(iv.start):>10}  {num(iv.end):>10}  {iv.count:>5}  "
+                     f"{' '.join(legs_of(robot, iv.mask)) or '—':<{width}}{flag}")
+    return lines
+
+
+def verdict_text(s: StanceAnalysis) -> str:
+    if s.dynamic:
+        return "dynamic (valid when always): not statically supported by design"
+    if s.valid:
+        return "valid"
+    return f"INVALID on {len(s.violations)} interval{'s' * (len(s.violations) != 1)}"
+
+
+def gait_text(a: GaitAnalysis) -> str:
+    g, r = a.gait, a.gait.robot
+    lines = [f"gait {g.name} on {r.name}  ({g.source})"]
+    speed = f", ground speed {num(a.ground_speed, 4)} m/s" if a.ground_speed is not None else ""
+    lines.append(f"  period {num(g.period)} s ({num(g.frequency, 4)} Hz){speed}")
+    lines.append(f"    {'leg':<8} {'offset':>8} {'duty':>8}" + (f" {'stride m':>9}" if g.strides else ""))
+    for i, leg in enumerate(r.legs):
+        row = f"    {leg.id:<8} {num(g.offsets[i]):>8} {num(g.duties[i]):>8}"
+        if g.strides:
+            row += f" {num(g.strides[i]):>9}"
+        lines.append(row)
+    lines += stance_table_text(a.stance, r)
+    s = a.stance
+    lines.append(f"  stance count: min {s.min_count}, max {s.max_count} → {s.class_name}")
+    lines.append(f"  rule: {s.rule}")
+    margin = f" (min margin {s.min_margin:.4g} m)" if s.min_margin is not None else ""
+    lines.append(f"  verdict: {verdict_text(s)}{margin}")
+    for v in s.violations:
+        lines.append(f"    [{num(v.start)}, {num(v.end)}): {v.reason}")
+    return "\n".join(lines)
+
+
+def gait_summary_line(a: GaitAnalysis) -> str:
+    s = a.stance
+    joint_errors = [d for d in a.diagnostics if d.severity == "error" and d.code != "G320"]
+    verdict = verdict_text(s)
+    if joint_errors and s.valid:
+        verdict = "joint errors"
+    return (f"{a.gait.source}: gait {a.gait.name}: {verdict}, {s.class_name} "
+            f"(stance {s.min_count}–{s.max_count}, rule: {s.rule})")

@@ -1,0 +1,168 @@
+"""Joint trajectories as functions of a leg's local phase u ∈ [0, 1) (SPEC §3.3).
+
+Every shape becomes a periodic piecewise cubic in u: θ(u) = r(u) + k·u with k = 2π for a
+rotary joint (one revolution per cycle) and 0 for a limited one, r periodic. A segment j
+covers [uⱼ, uⱼ₊₁) and stores r(uⱼ + t) = a + b t + c t² + d t³. Buehler clocks and linear
+keyframes have c = d = 0; cubic keyframes are a periodic spline. Derivatives are exact
+(the polynomial's), so tables hold true velocities, not finite differences.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from .model import Joint, Shape
+
+TWO_PI = 2 * math.pi
+CLOSE_TOL = 1e-9  # rad; keyframes given at both ends of a seam must agree this well
+
+
+class ShapeProblem(Exception):
+    """A shape that cannot be built for a leg; `code` is the diagnostic code."""
+
+    def __init__(self, code: str, message: str, hint: str | None = None):
+        super().__init__(message)
+        self.code, self.message, self.hint = code, message, hint
+
+
+@dataclass(frozen=True)
+class Curve:
+    """θ(u) = r(u) + slope·u; arrays have shape [segments]."""
+
+    starts: np.ndarray  # uⱼ, increasing, starts[0] >= 0, all < 1
+    widths: np.ndarray  # hⱼ (last one wraps to starts[0] + 1)
+    coef: np.ndarray  # [segments, 4]: a, b, c, d
+    slope: float  # 2π (rotary) or 0 (limited)
+
+    def evaluate(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Position θ(u) (rad) and dθ/du (rad per cycle) for u in [0, 1)."""
+        seg = np.searchsorted(self.starts, u, side="right") - 1
+        wrap = seg < 0
+        seg = np.where(wrap, len(self.starts) - 1, seg)
+        t = u - self.starts[seg] + np.where(wrap, 1.0, 0.0)
+        a, b, c, d = (self.coef[seg, i] for i in range(4))
+        # r is periodic, so on the wrapped segment r(u) = r(u + 1); θ(u) = r(u) + slope·u
+        pos = a + t * (b + t * (c + t * d)) + self.slope * u
+        vel = b + t * (2 * c + 3 * d * t) + self.slope
+        return pos, vel
+
+    def _extrema(self, derivative_of_position: bool) -> tuple[float, float]:
+        lo, hi = math.inf, -math.inf
+        for (a, b, c, d), h in zip(self.coef, self.widths):
+            if derivative_of_position:
+                # speed b + 2ct + 3dt² + slope; extreme at ends or at t = -c / (3d)
+                ts = [0.0, float(h)]
+                if d != 0:
+                    ts.append(-c / (3 * d))
+                f = [b + 2 * c * t + 3 * d * t * t + self.slope for t in ts if 0 <= t <= h]
+            else:
+                ts = [0.0, float(h)]
+                if d != 0:
+                    disc = 4 * c * c - 12 * d * b
+                    if disc >= 0:
+                        r = math.sqrt(disc)
+                        ts += [(-2 * c + r) / (6 * d), (-2 * c - r) / (6 * d)]
+                elif c != 0:
+                    ts.append(-b / (2 * c))
+                f = [a + b * t + c * t * t + d * t ** 3 for t in ts if 0 <= t <= h]
+            lo, hi = min(lo, *f), max(hi, *f)
+        return lo, hi
+
+    def max_rate(self) -> float:
+        """max |dθ/du| in rad per cycle (multiply by f for rad/s)."""
+        lo, hi = self._extrema(True)
+        return max(abs(lo), abs(hi))
+
+    def angle_range(self) -> tuple[float, float]:
+        """min and max of θ over a cycle (limited joints, where slope = 0)."""
+        return self._extrema(False)
+
+
+def _linear(us: list[float], rs: list[float], slope: float) -> Curve:
+    starts = np.array(us, dtype=float)
+    widths = np.diff(np.append(starts, starts[0] + 1.0))
+    nxt = rs[1:] + rs[:1]
+    coef = np.zeros((len(us), 4))
+    coef[:, 0] = rs
+    coef[:, 1] = (np.array(nxt) - np.array(rs)) / widths
+    return Curve(starts, widths, coef, slope)
+
+
+def _cubic(us: list[float], rs: list[float], slope: float) -> Curve:
+    n = len(us)
+    starts = np.array(us, dtype=float)
+    h = np.diff(np.append(starts, starts[0] + 1.0))
+    r = np.array(rs, dtype=float)
+    if n == 1:
+        coef = np.array([[r[0], 0.0, 0.0, 0.0]])
+        return Curve(starts, h, coef, slope)
+    A = np.zeros((n, n))
+    rhs = np.zeros(n)
+    for j in range(n):
+        jm, jp = (j - 1) % n, (j + 1) % n
+        A[j, jm] += h[jm]
+        A[j, j] += 2 * (h[jm] + h[j])
+        A[j, jp] += h[j]
+        rhs[j] = 6 * ((r[jp] - r[j]) / h[j] - (r[j] - r[jm]) / h[jm])
+    M = np.linalg.solve(A, rhs)
+    Mn = np.roll(M, -1)
+    rn = np.roll(r, -1)
+    coef = np.column_stack([
+        r,
+        (rn - r) / h - h * (2 * M + Mn) / 6,
+        M / 2,
+        (Mn - M) / (6 * h),
+    ])
+    return Curve(starts, h, coef, slope)
+
+
+def build_curve(shape: Shape, duty: Fraction, joint: Joint) -> Curve:
+    """The curve of `shape` for a leg with duty factor `duty`; raises ShapeProblem."""
+    slope = TWO_PI if joint.kind == "rotary" else 0.0
+    d = float(duty)
+    if shape.kind == "buehler":
+        if joint.kind != "rotary":
+            raise ShapeProblem("G308", f"buehler() needs a rotary joint; {joint.name!r} is limited",
+                               "use keyframes for a limited joint")
+        if not 0 < duty < 1:
+            raise ShapeProblem("G308", f"buehler() needs 0 < duty < 1, got duty {float(duty):g}",
+                               "a clock needs both a stance and a flight part")
+        S, C = shape.sweep, shape.center
+        return _linear([0.0, d], [C - S / 2, C + S / 2 - slope * d], slope)
+    knots: dict[float, float] = {}
+    closing: float | None = None
+    for part, U, angle in shape.keys:
+        if part == "stance":
+            if duty == 0:
+                continue
+            u = float(U * duty)
+        else:
+            if duty == 1:
+                continue
+            if U == 1:
+                closing = angle
+                continue
+            u = float(duty + U * (1 - duty))
+        if u in knots and abs(knots[u] - angle) > CLOSE_TOL:
+            raise ShapeProblem("G309", f"the shape jumps at liftoff: stance 1 is {knots[u]:.6g} rad "
+                               f"but flight 0 is {angle:.6g} rad",
+                               "give the same angle, or only one of the two keyframes")
+        knots[u] = angle
+    if closing is not None:
+        expect = closing - slope
+        if 0.0 in knots and abs(knots[0.0] - expect) > CLOSE_TOL:
+            what = "one revolution more than stance 0" if slope else "stance 0"
+            raise ShapeProblem("G309", f"the shape does not close: flight 1 is {closing:.6g} rad, "
+                               f"but it must equal {what} ({knots[0.0] + slope:.6g} rad)",
+                               "the end of flight joins the start of the next stance")
+        knots.setdefault(0.0, expect)
+    if not knots:
+        raise ShapeProblem("G309", "keyframes give no point for this leg",
+                           "add at least one `stance U: ANGLE` or `flight U: ANGLE`")
+    us = sorted(knots)
+    rs = [knots[u] - slope * u for u in us]
+    return (_linear if shape.kind == "linear" else _cubic)(us, rs, slope)
