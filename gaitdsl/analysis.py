@@ -93,6 +93,14 @@ def fmt_phase(x: Fraction) -> str:
     return f"{float(x):.6g}"
 
 
+def _rule_site(gait: Gait):
+    """Where to point at an invalid gait: its own `valid when`, else its name (the rule
+    inherited from the robot lives in another file)."""
+    if gait.rule_span is not None and gait.rule_span != gait.robot.rule_span:
+        return gait.rule_span
+    return gait.span
+
+
 def analyse(gait: Gait) -> GaitAnalysis:
     """Everything `check validity` and `report` say about one gait."""
     robot = gait.robot
@@ -106,7 +114,7 @@ def analyse(gait: Gait) -> GaitAnalysis:
         ds.append(diag("G320", f"gait {gait.name!r} is invalid: {v.reason} on "
                        f"[{fmt_phase(v.start)}, {fmt_phase(v.end)}) with legs {legs_text(robot, v.mask)} down"
                        + (f" (and {more} more interval{'s' * (more > 1)})" if more else ""),
-                       gait.rule_span or gait.span,
+                       _rule_site(gait),
                        f"the rule is `{stance.rule}`; change offsets or duties, or the rule"))
     if all(d == 0 for d in gait.duties):
         ds.append(diag("G331", f"gait {gait.name!r} never puts a foot down", gait.span))

@@ -1,0 +1,39 @@
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run_gaitc(*args, cwd=None, env=None, input=None):
+    """Run the gaitc CLI in a subprocess (as a user would) and return the CompletedProcess."""
+    e = dict(os.environ)
+    e.pop("GAITC_DEBUG", None)
+    if env:
+        e.update(env)
+    return subprocess.run([sys.executable, "-m", "gaitdsl.cli", *map(str, args)], cwd=cwd or ROOT,
+                          capture_output=True, text=True, env=e, input=input, timeout=300)
+
+
+@pytest.fixture
+def gaitc():
+    return run_gaitc
+
+
+@pytest.fixture
+def write(tmp_path):
+    """write("name.gait", text) -> path, inside a fresh temp folder."""
+
+    def _write(name, text):
+        p = tmp_path / name
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text, encoding="utf-8")
+        return p
+
+    return _write
+
+
+RHEX = (ROOT / "gaits" / "rhex" / "rhex.gait").as_posix()
