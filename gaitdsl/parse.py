@@ -13,6 +13,7 @@ from functools import lru_cache
 
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark.lark import PostLex
 
 from . import ast
 from .errors import Diagnostic, GaitError, Span, diag
@@ -24,7 +25,12 @@ KEYWORDS = frozenset(
     shape buehler keyframes linear cubic flight transition from to target end""".split()
 )
 UNITS = ("deg", "rad", "s", "ms", "Hz", "m", "cm", "mm", "rad/s", "deg/s")
-MAX_EXPONENT = 400  # |exponent| of a decimal literal; beyond this a Fraction gets huge
+MAX_EXPONENT = 1000  # |exponent| of a decimal literal; refused before building a huge Fraction
+MAX_DIGITS = 60  # digits in one literal (Python refuses int(str) beyond 4300; nobody needs 60)
+MAX_MAGNITUDE = Fraction(10) ** 15  # every literal and fraction is 0 or within [1e-15, 1e15],
+MIN_MAGNITUDE = 1 / MAX_MAGNITUDE  # so no derived quantity overflows a double
+MAX_RULE_DEPTH = 64  # nesting of `not`, parentheses and alternating and/or (G504)
+_WORD = re.compile(r"[A-Za-z0-9_]+")
 
 _TERMINAL_WORDS = {
     "NUM": "a number",
@@ -39,6 +45,34 @@ _TERMINAL_WORDS = {
 }
 
 
+class _GluedKeyword(Exception):
+    """A keyword immediately followed by a letter or digit (`legs`, `leg1`, `validwhen`)."""
+
+    def __init__(self, keyword: Token):
+        super().__init__(str(keyword))
+        self.keyword = keyword
+
+
+_NOT_KEYWORD_TYPES = frozenset({"NAME", "NUM", "LEG_INT", "STRING", "UNIT", "CMP"})
+
+
+class _KeywordBoundary(PostLex):
+    """Keywords are whole words. The contextual lexer would otherwise read `legs 1` as
+    `leg s 1` and `leg1` as `leg 1`, because in a robot block `leg` is a keyword and a
+    name cannot start there."""
+
+    always_accept = ()
+
+    def process(self, stream):
+        prev = None
+        for tok in stream:
+            if (prev is not None and prev.type not in _NOT_KEYWORD_TYPES and str(prev) in KEYWORDS
+                    and tok.start_pos == prev.end_pos and _WORD.match(str(tok))):
+                raise _GluedKeyword(prev)
+            prev = tok
+            yield tok
+
+
 @lru_cache(maxsize=1)
 def parser() -> Lark:
     return Lark(
@@ -47,6 +81,7 @@ def parser() -> Lark:
         lexer="contextual",
         propagate_positions=True,
         maybe_placeholders=True,
+        postlex=_KeywordBoundary(),
         cache=True,
     )
 
@@ -86,14 +121,27 @@ class _Builder:
                                     n.span, f"choose another name, e.g. `{n.text}_1`"))
         return n
 
-    def decimal(self, tok: Token) -> Fraction:
+    def _range_error(self, text: str, span: Span) -> None:
+        self.errors.append(diag("G105", f"number {text} is out of range", span,
+                                "numbers are 0 or between 1e-15 and 1e15 in magnitude"))
+
+    def decimal(self, tok: Token) -> Fraction | None:
+        """The exact value of a literal; None (after a G105) when it is out of range."""
         text = str(tok)
-        m = re.search(r"[eE]([+-]?\d+)$", text)
-        if m and abs(int(m.group(1))) > MAX_EXPONENT:
-            self.errors.append(diag("G105", f"number {text} is out of range", self.sp(tok),
-                                    f"exponents are limited to ±{MAX_EXPONENT}"))
-            return Fraction(0)
-        return Fraction(text)
+        mantissa, _, exponent = text.lower().partition("e")
+        digits = sum(ch.isdigit() for ch in mantissa)
+        if digits > MAX_DIGITS:
+            self.errors.append(diag("G105", f"number {text[:20]}… has {digits} digits", self.sp(tok),
+                                    f"write at most {MAX_DIGITS} digits (use an exponent: 1.5e-9)"))
+            return None
+        if exponent and (len(exponent.lstrip("+-").lstrip("0")) > 6 or abs(int(exponent)) > MAX_EXPONENT):
+            self._range_error(text, self.sp(tok))
+            return None
+        value = Fraction(text)
+        if value and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:
+            self._range_error(text, self.sp(tok))
+            return None
+        return value
 
     def num(self, tree: Tree) -> ast.Num:
         top, bottom = tree.children
@@ -103,10 +151,16 @@ class _Builder:
             d = self.decimal(bottom)
             text = f"{top}/{bottom}"
             if d == 0:
-                self.errors.append(diag("G316", f"{text} divides by zero", self.sp(tree)))
-                d = Fraction(1)
-            value = value / d
-        return ast.Num(value, text, self.sp(tree))
+                self.errors.append(diag("G316", f"{text} divides by zero", self.sp(tree),
+                                        "a fraction's denominator must not be 0"))
+            elif value is not None and d is not None:
+                value = value / d
+                if value and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:
+                    self._range_error(text, self.sp(tree))
+                    value = None
+            else:
+                value = None
+        return ast.Num(value if value is not None else Fraction(0), text, self.sp(tree))
 
     def unit(self, tree: Tree | None) -> ast.Unit | None:
         if tree is None:
@@ -130,16 +184,33 @@ class _Builder:
         return ast.Point(self.num(x), self.num(y), self.unit(unit), self.sp(tree))
 
     # ---------------------------------------------------------- rules
-    def rule(self, t: Tree) -> ast.RuleNode:
+    def rule(self, t: Tree, depth: int = 0) -> ast.RuleNode:
         s = self.sp(t)
+        if depth > MAX_RULE_DEPTH:
+            self.errors.append(diag("G504", f"rule nested deeper than {MAX_RULE_DEPTH} levels", s,
+                                    "simplify the rule: `not not R` is R, and parentheses around a "
+                                    "comparison are not needed"))
+            return ast.Always(s)
         if t.data == "always":
             return ast.Always(s)
-        if t.data == "and_":
-            return ast.And(self.rule(t.children[0]), self.rule(t.children[1]), s)
-        if t.data == "or_":
-            return ast.Or(self.rule(t.children[0]), self.rule(t.children[1]), s)
+        if t.data in ("and_", "or_"):
+            # A chain `a and b and c …` is one level, however long: walk the left spine
+            # iteratively (LALR builds it left-nested) so a long chain cannot overflow.
+            operands = []
+            node = t
+            while isinstance(node, Tree) and node.data == t.data:
+                operands.append(node.children[1])
+                node = node.children[0]
+            operands.append(node)
+            operands.reverse()
+            cls = ast.And if t.data == "and_" else ast.Or
+            acc = self.rule(operands[0], depth + 1)
+            for o in operands[1:]:
+                right = self.rule(o, depth + 1)
+                acc = cls(acc, right, _join(acc.span, right.span))
+            return acc
         if t.data == "not_":
-            return ast.Not(self.rule(t.children[0]), s)
+            return ast.Not(self.rule(t.children[0], depth + 1), s)
         if t.data == "comparison":
             ref, op, n, unit = t.children
             group = None
@@ -283,6 +354,8 @@ def parse_text(text: str, file: str = "<string>") -> ast.Module:
         tree = parser().parse(text)
     except UnexpectedInput as e:
         raise GaitError([_syntax_diagnostic(e, text, file)]) from None
+    except _GluedKeyword as e:
+        raise GaitError([_glued_diagnostic(e.keyword.start_pos, str(e.keyword), text, file)]) from None
     b = _Builder(file)
     module = b.module(tree)
     if b.errors:
@@ -291,6 +364,54 @@ def parse_text(text: str, file: str = "<string>") -> ast.Module:
 
 
 # ----------------------------------------------------------------- syntax errors
+
+def _position(text: str, pos: int) -> tuple[int, int]:
+    """1-based (line, column) of offset `pos`; columns count characters."""
+    line = text.count("\n", 0, pos) + 1
+    return line, pos - (text.rfind("\n", 0, pos) + 1) + 1
+
+
+def _glued_diagnostic(pos: int, keyword: str, text: str, file: str) -> Diagnostic:
+    """`legs`, `leg1`, `validwhen`: a keyword with letters or digits stuck to it."""
+    word = _WORD.match(text, pos).group(0)
+    line, col = _position(text, pos)
+    span = Span(file, line, col, line, col + len(word))
+    rest = word[len(keyword):]
+    import difflib
+
+    close = difflib.get_close_matches(word, sorted(KEYWORDS), n=1)
+    if rest[:1].isdigit() or rest in KEYWORDS:
+        hint = f"write a space between `{keyword}` and `{rest}`"
+    elif close:
+        hint = f"did you mean `{close[0]}`?"
+    else:
+        hint = f"`{keyword}` is a keyword; keywords are separate words"
+    return diag("G102", f"unexpected word `{word}`", span, hint)
+
+
+def _glued_before(pos: int, text: str, file: str) -> Diagnostic | None:
+    """When the word at `pos` continues a keyword (`perioddd`, `linearx`), say so."""
+    start = pos
+    while start > 0 and text[start - 1].isascii() and (text[start - 1].isalnum() or text[start - 1] == "_"):
+        start -= 1
+    if start == pos or text[start].isdigit() or not _WORD.match(text, pos):
+        return None
+    for k in range(pos, start, -1):
+        if text[start:k] in KEYWORDS:
+            return _glued_diagnostic(start, text[start:k], text, file)
+    return None
+
+
+def _unclosed_brace(text: str) -> tuple[int, int] | None:
+    """Where the innermost `{` that is never closed was opened (strings and comments skipped)."""
+    stack = []
+    for m in re.finditer(r'"([^"\\\n]|\\.)*"|#[^\n]*|[{}]', text):
+        if m.group(0) == "{":
+            stack.append(m.start())
+        elif m.group(0) == "}" and stack:
+            stack.pop()
+    return _position(text, stack[-1]) if stack else None
+
 
 def _describe_expected(names) -> list[str]:
     p = parser()
@@ -335,10 +456,16 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
         if ch == '"':
             return diag("G102", "unterminated or misplaced string", span,
                         "strings are written in double quotes on one line")
-        word = re.match(r"[A-Za-z_][A-Za-z0-9_]*", text[e.pos_in_stream:])
+        pos = e.pos_in_stream
+        glued = _glued_before(pos, text, file)
+        if glued is not None:
+            return glued
+        word = re.match(r"[A-Za-z_][A-Za-z0-9_]*", text[pos:])
         if word:
             w = word.group(0)
             span = Span(file, line, col, line, col + len(w))
+            if w.lower() in ("nan", "inf", "infinity"):
+                return diag("G105", f"`{w}` is not a number gaitc accepts", span, _hint(allowed, w))
             return diag("G102", f"unexpected word `{w}`", span, _hint(allowed, w))
         # the lexer's `allowed` is every terminal of the language: too long to be useful
         return diag("G101", f"unexpected character {ch!r}", span,
@@ -348,16 +475,42 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
         last = len(lines)
         span = Span(file, last, len(lines[-1]) + 1, last, len(lines[-1]) + 2)
         exp = _describe_expected(getattr(e, "expected", None) or ())
+        opened = _unclosed_brace(text)
+        hint = (f"the `{{` at line {opened[0]}, column {opened[1]} is never closed: add `}}`" if opened
+                else "the file ends in the middle of a declaration")
         return diag("G103", "unexpected end of file" + (f"; expected {', '.join(exp)}" if exp else ""),
-                    span, "a block opened with `{` must be closed with `}`")
+                    span, hint)
     assert isinstance(e, UnexpectedToken)
     tok = e.token
     expected = set(e.accepts or e.expected or ())
     span = Span(file, tok.line, tok.column, tok.end_line or tok.line, tok.end_column or tok.column + 1)
     got = str(tok)
     exp = _describe_expected(expected)
+    if tok.start_pos is not None:
+        glued = _glued_before(tok.start_pos, text, file)
+        if glued is not None:
+            return glued
+    if got.lower() in ("nan", "inf", "infinity") and "NUM" in expected:
+        return diag("G105", f"`{got}` is not a number gaitc accepts", span, _hint(expected, got))
     if got in KEYWORDS and ("NAME" in expected or "LEG_INT" in expected):
         return diag("G211", f"`{got}` is a keyword and cannot be used as a name", span,
                     "choose another name, e.g. `" + got + "_1`")
     msg = f"unexpected `{got}`" + (f"; expected {', '.join(exp)}" if exp else "")
-    return diag("G102", msg, span, _hint(expected, got))
+    hint = _hint(expected, got)
+    opened = _unclosed_brace(text[: tok.start_pos]) if tok.start_pos is not None else None
+    if got in ("robot", "gait", "shape", "transition", "import") and opened:
+        hint = f"the `{{` at line {opened[0]}, column {opened[1]} is never closed: add `}}` before `{got}`"
+    elif tok.type == "NAME":
+        import difflib
+
+        words = sorted(w.strip("`") for w in exp if w.startswith("`") and w.strip("`").isalpha())
+        close = difflib.get_close_matches(got, words, n=1, cutoff=0.6)
+        split = [w for w in words if got.startswith(w) and got[len(w):] in KEYWORDS]
+        suggestion = None
+        if split:
+            suggestion = f"write a space: `{split[0]} {got[len(split[0]):]}`"
+        elif close:
+            suggestion = f"did you mean `{close[0]}`?"
+        if suggestion:
+            hint = suggestion + (f" ({hint})" if hint else "")
+    return diag("G102", msg, span, hint)
