@@ -1,0 +1,652 @@
+"""The paper's figures, drawn from any gait or transition (Haynes & Rizzi 2006, Figs. 3-7, 9).
+
+- leg diagram (Figs. 3/4): phase on x, each leg's joint angle on y wrapped into a 2π window
+  centred on mid-stance, the wrap drawn as a dashed vertical segment, stance shaded;
+- footfall diagram (Hildebrand): one bar row per leg, stance filled, left legs above right;
+- stance count (Figs. 5/6): the exact step function l(φ) from the exact stance intervals (never
+  sampled), the rule's `stance >= k` threshold as a line, invalid intervals in red;
+- transition (Figs. 7/9): time on x, one source cycle before and one target cycle after, dotted
+  lines at the transition's start and end, retimed flights shaded darker, stance count below.
+
+Everything that decides *where* something is drawn (stance spans, steps, thresholds, wraps) is
+computed here from exact fractions, before matplotlib sees it. Matplotlib is imported only
+inside the drawing functions, so importing this module (and starting the CLI) stays light.
+Artists carry a `gid` (`stance`, `position`, `wrap`, `footfall`, `stance-count`, `threshold`,
+`invalid`, `retimed`, `pause`, `transition-start`, `transition-end`) and axes a label
+(`leg:ID:JOINT`, `footfall`, `stance-count`), so tests can read what was drawn.
+
+Output bytes are deterministic: no timestamps or version strings in the metadata, a fixed
+SVG hash salt, fixed fonts and sizes.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import sys
+from fractions import Fraction
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .rules import AllOf, Compare, rule_text
+from .stance import Interval, leg_stance_pieces, sweep
+
+TWO_PI = 2 * math.pi
+DPI = 100
+FORMATS = ("png", "svg")
+
+STANCE_FACE = "#cfd6de"
+RETIMED_FACE = "#7d8894"
+PAUSE_FACE = "#b08fc7"
+INVALID_FACE = "#e04040"
+LINE = "#1f3b70"
+THRESHOLD = "#d9822b"
+
+STYLE = {
+    "font.family": "DejaVu Sans",
+    "font.size": 9,
+    "axes.titlesize": 9,
+    "axes.labelsize": 9,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "legend.fontsize": 8,
+    "figure.titlesize": 11,
+    "svg.fonttype": "path",
+    "path.simplify": False,
+    "axes.unicode_minus": True,
+}
+
+Span = tuple[Fraction, Fraction]
+
+
+# ================================================================ exact data, no matplotlib
+
+def sides(robot) -> list[list[int]]:
+    """Leg indices grouped for display: the robot's `left` and `right` groups when it has
+    both (legs in neither come last), else all legs in leg order."""
+    n = len(robot.legs)
+    groups = dict(robot.groups)
+    if "left" in groups and "right" in groups:
+        left = [i for i in range(n) if groups["left"] >> i & 1]
+        right = [i for i in range(n) if groups["right"] >> i & 1 and i not in left]
+        rest = [i for i in range(n) if i not in left and i not in right]
+        return [s for s in (left, right, rest) if s]
+    return [list(range(n))]
+
+
+def panel_order(robot) -> list[int]:
+    """Leg panels top to bottom: the left side's legs, then the right side's (leg order
+    without sides), one column so every panel shares the phase axis."""
+    return [i for side in sides(robot) for i in side]
+
+
+def stance_thresholds(rule) -> list[tuple[str, Fraction]]:
+    """(op, k) of each plain `stance OP k` in the rule: the rule itself, or a conjunct of it.
+    Group counts, `or`, `not` and margins give no line on a stance-count plot."""
+    if isinstance(rule, Compare):
+        if rule.quantity == "stance" and rule.group is None:
+            return [(rule.op, rule.threshold)]
+        return []
+    if isinstance(rule, AllOf):
+        out = []
+        for r in rule.items:
+            if isinstance(r, Compare) or isinstance(r, AllOf):
+                out.extend(stance_thresholds(r))
+        return out
+    return []
+
+
+def count_steps(intervals: Sequence[Interval], end: Fraction | None = None) -> tuple[list[Fraction], list[int]]:
+    """The exact step function of the stance count: breakpoints x₀ < x₁ < … < xₙ and counts
+    c₀ … cₙ₋₁ (cₖ on [xₖ, xₖ₊₁)); neighbours with equal counts merged."""
+    xs: list[Fraction] = []
+    cs: list[int] = []
+    for iv in intervals:
+        if cs and cs[-1] == iv.count:
+            continue
+        xs.append(iv.start)
+        cs.append(iv.count)
+    xs.append(end if end is not None else intervals[-1].end)
+    return xs, cs
+
+
+def leg_spans(intervals: Sequence[Interval], leg: int) -> list[Span]:
+    """Maximal spans in which `leg` is in stance, from swept intervals."""
+    out: list[Span] = []
+    for iv in intervals:
+        if iv.mask >> leg & 1:
+            if out and out[-1][1] == iv.start:
+                out[-1] = (out[-1][0], iv.end)
+            else:
+                out.append((iv.start, iv.end))
+    return out
+
+
+def gait_spans_in_time(offset: Fraction, duty: Fraction, phase0: Fraction, period: Fraction,
+                       t0: Fraction, t1: Fraction) -> list[Span]:
+    """Stance spans of one leg, in seconds within [t0, t1), of a gait running at phase
+    phase0 + t / period (exact)."""
+    if duty <= 0 or t1 <= t0:
+        return []
+    if duty >= 1:
+        return [(t0, t1)]
+    p0, p1 = phase0 + t0 / period, phase0 + t1 / period
+    out: list[Span] = []
+    n = math.floor(p0 - offset) - 1
+    while n + offset < p1:
+        a, b = max(n + offset, p0), min(n + offset + duty, p1)
+        if a < b:
+            out.append(((a - phase0) * period, (b - phase0) * period))
+        n += 1
+    return out
+
+
+def merge_spans(spans: Sequence[Span]) -> list[Span]:
+    out: list[Span] = []
+    for a, b in sorted(spans):
+        if a >= b:
+            continue
+        if out and a <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((a, b))
+    return out
+
+
+def wrap_path(x: np.ndarray, theta: np.ndarray, lo: float):
+    """Wrap a continuous angle path into [lo, lo + 2π).
+
+    Returns (xs, ys, wraps): the wrapped polyline with NaN breaks where it wraps, and the
+    wraps as (x, y_leaving, y_entering) — the dashed vertical segments of paper Fig. 3. The
+    crossing is placed by linear interpolation between the samples around it (exact for
+    piecewise-linear shapes whose knots are among the samples).
+    """
+    n = np.floor((theta - lo) / TWO_PI)
+    w = theta - n * TWO_PI
+    top = lo + TWO_PI
+    xs: list[float] = []
+    ys: list[float] = []
+    wraps: list[tuple[float, float, float]] = []
+    start = 0
+    for c in np.nonzero(np.diff(n))[0]:
+        xs.extend(x[start:c + 1].tolist())
+        ys.extend(w[start:c + 1].tolist())
+        if abs(n[c + 1] - n[c]) == 1:
+            level = lo + TWO_PI * max(n[c], n[c + 1])
+            ta, tb = theta[c], theta[c + 1]
+            xc = float(x[c] + (level - ta) / (tb - ta) * (x[c + 1] - x[c])) if tb != ta else float(x[c + 1])
+            up = n[c + 1] > n[c]
+            leave, enter = (top, lo) if up else (lo, top)
+            xs += [xc, math.nan, xc]
+            ys += [leave, math.nan, enter]
+            wraps.append((xc, leave, enter))
+        else:  # a jump in the data itself (never in a continuous path): just break the line
+            xs.append(math.nan)
+            ys.append(math.nan)
+        start = c + 1
+    xs.extend(x[start:].tolist())
+    ys.extend(w[start:].tolist())
+    return np.array(xs), np.array(ys), wraps
+
+
+def window_low(theta: np.ndarray, stance: np.ndarray) -> float:
+    """Lower edge of the 2π display window: centred on the circular mean of the stance
+    angles (so stance never wraps), or of all angles when nothing is in stance."""
+    sel = theta[stance] if stance.any() else theta.ravel()
+    if sel.size == 0:
+        return -math.pi
+    centre = math.atan2(float(np.mean(np.sin(sel))), float(np.mean(np.cos(sel))))
+    return centre - math.pi
+
+
+def gait_leg_path(a, leg: int, joint: int, samples: int = 2000) -> tuple[np.ndarray, np.ndarray]:
+    """Phase grid on [0, 1] (with the shape's knots) and the continuous joint angle there."""
+    g = a.gait
+    curve = a.curves[leg][joint]
+    rho = float(g.offsets[leg])
+    knots = [(rho + float(s)) % 1.0 for s in curve.starts] + [rho % 1.0, (rho + float(g.duties[leg])) % 1.0]
+    x = np.unique(np.concatenate([np.linspace(0.0, 1.0, samples + 1), np.array(knots)]))
+    ut = x - rho
+    k = np.floor(ut)
+    u = np.clip(ut - k, 0.0, np.nextafter(1.0, 0.0))
+    theta, _ = curve.evaluate(u)
+    return x, theta + curve.slope * k
+
+
+def transition_window(ta) -> tuple[Fraction, Fraction]:
+    """One source cycle before the transition and one target cycle after it."""
+    t = ta.transition
+    return -t.source_gait.period, Fraction(ta.duration) + t.target_period
+
+
+def transition_stance_spans(ta) -> tuple[list[list[Span]], list[Interval]]:
+    """Exact per-leg stance spans over the transition window (source gait before t = 0, the
+    transition's own intervals on [0, duration], target gait after) and the swept intervals."""
+    t = ta.transition
+    A, B = t.source_gait, t.target_gait
+    lo, hi = transition_window(ta)
+    dur = Fraction(ta.duration)
+    inner = ta.stance.intervals if ta.stance is not None else []
+    spans: list[list[Span]] = []
+    for i in range(len(t.robot.legs)):
+        s = gait_spans_in_time(A.offsets[i], A.duties[i], t.source_phase, A.period, lo, Fraction(0))
+        s += leg_spans(inner, i)
+        s += gait_spans_in_time(B.offsets[i], B.duties[i], t.target_phase, t.target_period, dur, hi)
+        spans.append(merge_spans(s))
+    return spans, sweep(spans, lo, hi)
+
+
+# ================================================================ drawing
+
+def _mpl():
+    import matplotlib  # figures are drawn on an explicit Agg canvas: no pyplot, no global backend
+
+    return matplotlib
+
+
+def _new_figure(width: float, height: float):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _phase_ticks(ax, breaks: Sequence[float]) -> None:
+    ticks = sorted(set(round(b, 12) for b in breaks))
+    if len(ticks) <= 14 and all(b - a >= 0.035 for a, b in zip(ticks, ticks[1:])):
+        ax.set_xticks(ticks)
+        ax.set_xticklabels([f"{t:.3g}" for t in ticks])
+
+
+def _draw_angle(ax, x, theta, stance_mask, joint, lo: float | None):
+    """Joint angle line, wrapped for a rotary joint; returns the window's low edge."""
+    if joint.kind == "rotary":
+        if lo is None:
+            lo = window_low(theta, stance_mask)
+        xs, ys, wraps = wrap_path(x, theta, lo)
+        ax.plot(xs, ys, color=LINE, lw=1.4, gid="position")
+        for xc, y0, y1 in wraps:
+            ax.plot([xc, xc], [y0, y1], color=LINE, lw=1.0, ls=(0, (3, 2)), gid="wrap")
+        ax.set_ylim(lo - 0.15, lo + TWO_PI + 0.15)
+        ticks = [k for k in range(math.ceil(lo / (math.pi / 2) - 1e-9), math.floor((lo + TWO_PI) / (math.pi / 2)) + 1)]
+        ax.set_yticks([k * math.pi / 2 for k in ticks])
+        ax.set_yticklabels([_pi_label(k) for k in ticks])
+    else:
+        ax.plot(x, theta, color=LINE, lw=1.4, gid="position")
+        ax.margins(y=0.1)
+    return lo
+
+
+def _pi_label(k: int) -> str:
+    """k·π/2 as text: 0, π/2, π, 3π/2, −π, …"""
+    if k == 0:
+        return "0"
+    sign = "−" if k < 0 else ""
+    k = abs(k)
+    if k % 2 == 0:
+        m = k // 2
+        return f"{sign}{'' if m == 1 else m}π"
+    return f"{sign}{'' if k == 1 else k}π/2"
+
+
+def _shade(ax, spans, face, gid, alpha=1.0, hatch=None):
+    for a, b in spans:
+        ax.axvspan(float(a), float(b), facecolor=face, edgecolor="none" if not hatch else "#5a3a70",
+                   alpha=alpha, hatch=hatch, lw=0, zorder=0, gid=gid)
+
+
+def _leg_title(robot, i: int, joint=None) -> str:
+    leg = robot.legs[i]
+    t = f"leg {leg.id}" + (f" ({leg.label})" if leg.label else "")
+    if joint is not None and len(robot.joints) > 1:
+        t += f" — {joint.name}"
+    return t
+
+
+def draw_leg_panels(fig, gs, a) -> list:
+    """Leg diagram (paper Figs. 3/4) into the first rows of `gs`: one panel per leg and joint,
+    stance shaded, rotary angles wrapped into one 2π window per joint (shared by the legs)."""
+    g = a.gait
+    robot = g.robot
+    lows: dict[int, float] = {}
+    paths: dict[tuple[int, int], tuple] = {}
+    for j, joint in enumerate(robot.joints):
+        stance_angles = []
+        for i in range(len(robot.legs)):
+            x, th = gait_leg_path(a, i, j)
+            paths[i, j] = (x, th)
+            m = np.zeros(len(x), dtype=bool)
+            for s, e in leg_stance_pieces(g.offsets[i], g.duties[i]):
+                m |= (x >= float(s)) & (x < float(e))
+            stance_angles.append(th[m])
+        allst = np.concatenate(stance_angles)
+        lows[j] = window_low(allst, np.ones(len(allst), dtype=bool))
+    axes = []
+    first = None
+    for r, i in enumerate(panel_order(robot)):
+        for j, joint in enumerate(robot.joints):
+            ax = fig.add_subplot(gs[len(axes), 0], sharex=first)
+            first = first or ax
+            ax.set_label(f"leg:{robot.legs[i].id}:{joint.name}")
+            _shade(ax, leg_stance_pieces(g.offsets[i], g.duties[i]), STANCE_FACE, "stance")
+            x, th = paths[i, j]
+            _draw_angle(ax, x, th, None, joint, lows[j])
+            ax.set_xlim(0, 1)
+            ax.set_title(_leg_title(robot, i, joint), loc="left", pad=2)
+            ax.set_ylabel(f"{joint.name} (rad)")
+            ax.tick_params(labelbottom=False)
+            axes.append(ax)
+    if axes:
+        axes[0].set_title("shaded: stance   ·   dashed: wrap-around", loc="right", pad=2, fontsize=8,
+                          color="#555555")
+    return axes
+
+
+def draw_footfalls(ax, robot, spans_per_leg: Sequence[Sequence[Span]], x0: float, x1: float) -> None:
+    """Hildebrand footfall diagram: a row per leg, stance filled; sides separated by a gap."""
+    ax.set_label("footfall")
+    y = 0.0
+    ticks, labels = [], []
+    groups = sides(robot)
+    names = dict(robot.groups)
+    group_names = (["left", "right", "other"] if "left" in names and "right" in names else [""])
+    for gi, legs in enumerate(groups):
+        for i in legs:
+            bars = [(float(a), float(b - a)) for a, b in spans_per_leg[i]]
+            ax.broken_barh(bars, (y - 0.35, 0.7), facecolors="#2b2b2b", edgecolors="none", gid=f"footfall:{robot.legs[i].id}")
+            ticks.append(y)
+            leg = robot.legs[i]
+            labels.append(f"{leg.id}" + (f"  {leg.label}" if leg.label else ""))
+            y += 1
+        if gi < len(groups) - 1:
+            ax.axhline(y - 0.5 + 0.2, color="#999999", lw=0.6, ls="-", gid="side-separator")
+            y += 0.4
+    ax.set_yticks(ticks)
+    ax.set_yticklabels(labels)
+    ax.set_ylim(y - 0.4, -0.6)
+    ax.set_xlim(x0, x1)
+    ax.set_title("footfalls (stance filled)" + ("  —  left legs above right" if len(group_names) > 1 else ""),
+                 loc="left", pad=2)
+    ax.grid(axis="x", color="#dddddd", lw=0.5)
+    ax.set_axisbelow(True)
+
+
+def draw_stance_count(ax, intervals: Sequence[Interval], violations, rule, n_legs: int, x0, x1,
+                      xlabel: str) -> None:
+    """Exact stance-count step function (paper Figs. 5/6), threshold line, invalid spans red."""
+    ax.set_label("stance-count")
+    xs, cs = count_steps(intervals, x1)
+    xf = [float(x) for x in xs]
+    ax.plot(xf, cs + [cs[-1]], drawstyle="steps-post", color=LINE, lw=1.8, gid="stance-count",
+            label="legs in stance")
+    for v in violations:
+        ax.axvspan(float(v.start), float(v.end), facecolor=INVALID_FACE, alpha=0.35, lw=0, zorder=0,
+                   gid="invalid")
+    for op, k in stance_thresholds(rule):
+        ax.axhline(float(k), color=THRESHOLD, lw=1.2, ls="--", gid="threshold", label=f"rule: stance {op} {k}")
+    if violations:
+        ax.plot([], [], color=INVALID_FACE, alpha=0.5, lw=6, label="invalid")
+    for a, b, c in zip(xf, xf[1:], cs):
+        if (b - a) / max(float(x1 - x0), 1e-12) >= 0.04:
+            ax.text((a + b) / 2, c + 0.15, str(c), ha="center", va="bottom", fontsize=8, color=LINE)
+    ax.set_xlim(float(x0), float(x1))
+    ax.set_ylim(-0.2, n_legs + 1.1)
+    ax.set_yticks(range(0, n_legs + 1))
+    ax.set_ylabel("legs in stance")
+    ax.set_xlabel(xlabel)
+    ax.grid(axis="y", color="#e5e5e5", lw=0.5)
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=3, frameon=False, borderaxespad=0.1)
+    ax.set_title("stance count (exact)", loc="left", pad=2)
+
+
+def _verdict(stance) -> str:
+    if stance.dynamic:
+        return "dynamic (valid when always)"
+    if stance.valid:
+        return "valid"
+    n = len(stance.violations)
+    return f"INVALID on {n} interval{'s' * (n != 1)}"
+
+
+def gait_figure(a, parts: Sequence[str] = ("legs", "footfall", "stance")):
+    """One figure for a gait: leg diagram, footfalls and stance count (any subset, in order)."""
+    g = a.gait
+    robot = g.robot
+    with _mpl().rc_context(STYLE):
+        show_legs = bool("legs" in parts and robot.joints and a.curves)
+        rows = len(robot.legs) * len(robot.joints) if show_legs else 0
+        n = len(robot.legs)
+        foot_h = 0.28 * n + 0.35 * (len(sides(robot)) - 1) + 0.7
+        stance_h = 2.3
+        heights = [0.95] * rows
+        if "footfall" in parts:
+            heights.append(foot_h)
+        if "stance" in parts:
+            heights.append(stance_h)
+        fig = _new_figure(10.0, sum(heights) + 0.7)
+        gs = fig.add_gridspec(len(heights), 1, height_ratios=heights)
+        axes = draw_leg_panels(fig, gs, a) if show_legs else []
+        row = rows
+        share = axes[0] if axes else None
+        last = None
+        spans = [leg_stance_pieces(o, d) for o, d in zip(g.offsets, g.duties)]
+        if "footfall" in parts:
+            ax = fig.add_subplot(gs[row, :], sharex=share)
+            share = share or ax
+            draw_footfalls(ax, robot, spans, 0.0, 1.0)
+            ax.tick_params(labelbottom="stance" not in parts)
+            last = ax
+            row += 1
+        if "stance" in parts:
+            ax = fig.add_subplot(gs[row, :], sharex=share)
+            s = a.stance
+            draw_stance_count(ax, s.intervals, s.violations, g.rule, n, Fraction(0), Fraction(1),
+                              f"phase (cycles; period {float(g.period):.4g} s)")
+            last = ax
+        if last is None and axes:
+            last = axes[-1]
+            for ax in axes[-len(robot.joints):]:
+                ax.tick_params(labelbottom=True)
+                ax.set_xlabel("phase (cycles)")
+        if last is not None:
+            breaks = [float(iv.start) for iv in a.stance.intervals] + [1.0]
+            _phase_ticks(last, breaks)
+        s = a.stance
+        fig.suptitle(f"gait {g.name} on {robot.name}: {s.class_name} (stance {s.min_count}–{s.max_count}), "
+                     f"{_verdict(s)}   ·   rule: {s.rule}")
+    _finish_ids(fig, g.name)
+    return fig
+
+
+def transition_figure(ta, sampler=None, samples: int = 3000):
+    """Paper Figs. 7/9: each leg's trajectory over one source cycle, the transition and one
+    target cycle; dotted lines at its start and end; retimed flights darker; stance count."""
+    if sampler is None:
+        from .timeline import sample_transition as sampler
+    t = ta.transition
+    robot = t.robot
+    lo, hi = transition_window(ta)
+    dur = Fraction(ta.duration)
+    spans, intervals = transition_stance_spans(ta)
+    knots = {float(lo), 0.0, float(dur), float(hi)}
+    switches = {sw.leg: sw for sw in ta.switches}  # snapped to the exact instants
+    for sw in switches.values():
+        knots |= {float(sw.start), float(sw.end)}
+    for legs in spans:
+        for a, b in legs:
+            knots |= {float(a), float(b)}
+    times = np.unique(np.concatenate([np.linspace(float(lo), float(hi), samples + 1), np.array(sorted(knots))]))
+    nj = len(robot.joints)
+    with _mpl().rc_context(STYLE):
+        n = len(robot.legs)
+        rows = n * nj
+        heights = [1.0] * rows + [2.3]
+        fig = _new_figure(12.0, sum(heights) + 0.8)
+        gs = fig.add_gridspec(len(heights), 1, height_ratios=heights)
+        first = None
+        if nj:
+            pos, _vel, contact = sampler(ta, times)
+            pos = np.asarray(pos, dtype=float)
+            contact = np.asarray(contact).astype(bool)
+        r = 0
+        for i in panel_order(robot):
+            for j, joint in enumerate(robot.joints):
+                ax = fig.add_subplot(gs[r, 0], sharex=first)
+                first = first or ax
+                ax.set_label(f"leg:{robot.legs[i].id}:{joint.name}")
+                _shade(ax, spans[i], STANCE_FACE, "stance")
+                sw = switches.get(i)
+                if sw is not None and sw.kind == "flight":
+                    _shade(ax, [(sw.start, sw.end)], RETIMED_FACE, "retimed")
+                elif sw is not None:
+                    _shade(ax, [(sw.start, sw.end)], PAUSE_FACE, "pause", alpha=0.6)
+                low = window_low(pos[:, :, j], contact) if joint.kind == "rotary" else None
+                _draw_angle(ax, times, pos[:, i, j], None, joint, low)
+                ax.axvline(0.0, color="black", lw=1.0, ls=":", gid="transition-start")
+                ax.axvline(float(dur), color="black", lw=1.0, ls=":", gid="transition-end")
+                what = f"   ·   {sw.kind} {float(sw.start):.4g} s → {float(sw.end):.4g} s" if sw else ""
+                ax.set_title(_leg_title(robot, i, joint) + what, loc="left", pad=2)
+                ax.set_ylabel(f"{joint.name} (rad)")
+                ax.tick_params(labelbottom=False)
+                r += 1
+        ax = fig.add_subplot(gs[r, 0], sharex=first)
+        violations = ta.stance.violations if ta.stance is not None else []
+        draw_stance_count(ax, intervals, violations, t.rule, n, lo, hi, "time (s)")
+        ax.axvline(0.0, color="black", lw=1.0, ls=":", gid="transition-start")
+        ax.axvline(float(dur), color="black", lw=1.0, ls=":", gid="transition-end")
+        top = fig.axes[0]
+        for x, text in ((float(lo) / 2, t.source_gait.name), (float(dur) / 2, "transition"),
+                        ((float(dur) + float(hi)) / 2, t.target_gait.name)):
+            top.annotate(text, (x, 1.0), xycoords=("data", "axes fraction"), xytext=(0, 12),
+                         textcoords="offset points", ha="center", va="bottom", fontsize=9, weight="bold")
+        s = ta.stance
+        verdict = f"{_verdict(s)} (stance ≥ {s.min_count})" if s is not None else "not checked"
+        fig.suptitle(f"transition {t.name} on {robot.name}: {t.source_gait.name} → {t.target_gait.name}, "
+                     f"{float(dur):.4g} s, {verdict}   ·   rule: {rule_text(t.rule)}")
+    _finish_ids(fig, t.name)
+    return fig
+
+
+def _finish_ids(fig, name: str) -> None:
+    """Make every tagged artist's gid unique (`NAME:ROLE-K`), so the SVG's ids are valid even
+    when several figures share one HTML page."""
+    counts: dict[str, int] = {}
+    for art in fig.findobj(lambda a: a.get_gid() is not None):
+        role = art.get_gid()
+        k = counts.get(role, 0)
+        counts[role] = k + 1
+        art.set_gid(f"{name}:{role}-{k}")
+
+
+def role_of(artist) -> str | None:
+    """The role an artist was drawn in (`stance`, `wrap`, `threshold`, …), or None."""
+    gid = artist.get_gid()
+    if not gid or ":" not in gid:
+        return None
+    return gid.rsplit(":", 1)[1].rsplit("-", 1)[0]
+
+
+def tagged(container, role: str) -> list:
+    """Artists of `role` inside a figure or axes, in drawing order."""
+    return [a for a in container.findobj(lambda a: role_of(a) == role)]
+
+
+def figure_bytes(fig, fmt: str, salt: str = "gaitc") -> bytes:
+    """PNG or SVG bytes with no timestamps or version strings: two renders are identical."""
+    if fmt not in FORMATS:
+        raise ValueError(f"unknown figure format {fmt!r}")
+    buf = io.BytesIO()
+    with _mpl().rc_context({**STYLE, "svg.hashsalt": salt}):
+        if fmt == "png":
+            fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
+        else:
+            fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None})
+    return buf.getvalue()
+
+
+def figure_of(res, name: str):
+    """The default figure of a gait or transition in a checked Result."""
+    if name in res.gaits:
+        return gait_figure(res.gaits[name])
+    return transition_figure(res.transitions[name])
+
+
+def render(res, name: str, fmt: str = "png") -> bytes:
+    return figure_bytes(figure_of(res, name), fmt, salt=f"gaitc-{name}")
+
+
+# ================================================================ command line
+
+def _format_of(out: Path) -> str:
+    ext = out.suffix.lower().lstrip(".")
+    if ext not in FORMATS:
+        from .loader import UsageError
+
+        raise UsageError(f"-o must end in .png or .svg, got {out.name!r}")
+    return ext
+
+
+def run_plot_cli(path: str | None, out: Path | None, name: str | None, all_dir: str | None) -> int:
+    """`gaitc plot PATH [-o OUT.png|svg] [--name NAME]` and `gaitc plot --all DIR [-o OUTDIR]`.
+
+    Writes nothing when a source error blocks the analysis (exit 1). An invalid gait or
+    transition is still drawn — its invalid intervals in red — and the exit status is 1.
+    """
+    from .api import INVALIDITY, check
+    from .emit import write_all
+    from .errors import format_text
+    from .loader import UsageError
+
+    if path is not None and all_dir is not None:
+        raise UsageError("give either a PATH or --all DIR, not both")
+    if path is None and all_dir is None:
+        raise UsageError("nothing to plot: give a .gait file, or --all DIR")
+    if all_dir is not None and name is not None:
+        raise UsageError("--name picks one declaration; it cannot be used with --all")
+    if all_dir is not None:
+        out_dir = Path(out) if out is not None else Path(".")
+        if out_dir.exists() and not out_dir.is_dir():
+            raise UsageError(f"with --all, -o must be a folder; {out_dir} is a file")
+    elif out is not None:
+        fmt = _format_of(Path(out))
+    res = check([all_dir if all_dir is not None else path])
+    for d in res.diagnostics:
+        print(format_text(d, res.sources), file=sys.stderr)
+    blocking = [d for d in res.errors if d.code not in INVALIDITY]
+    if blocking:
+        print("gaitc: nothing written", file=sys.stderr)
+        return 1
+    if all_dir is not None:
+        names = list(res.reported)
+        if not names:
+            print(f"gaitc: no gaits or transitions under {all_dir}", file=sys.stderr)
+            return 1
+        targets = [(n, out_dir / f"{n}.png", "png") for n in names]
+    else:
+        if name is not None:
+            if name not in res.gaits and name not in res.transitions:
+                known = res.reported or sorted(list(res.gaits) + list(res.transitions))
+                raise UsageError(f"no gait or transition {name!r} in {path} (there: {', '.join(known) or 'none'})")
+        else:
+            if len(res.reported) != 1:
+                if not res.reported:
+                    print(f"gaitc: {path} declares no gait or transition", file=sys.stderr)
+                    return 1
+                raise UsageError(f"{path} declares {len(res.reported)} gaits and transitions "
+                                 f"({', '.join(res.reported)}); choose one with --name")
+            name = res.reported[0]
+        if out is None:
+            out, fmt = Path(f"{name}.png"), "png"
+        targets = [(name, Path(out), fmt)]
+    outputs = [(p, render(res, n, f)) for n, p, f in targets]
+    write_all(outputs)
+    for p, _ in outputs:
+        print(f"wrote {p}")
+    invalid = [n for n, _, _ in targets if not res.analysis(n).stance.valid]
+    for n in invalid:
+        print(f"gaitc: {n} is invalid; its figure marks the invalid intervals in red", file=sys.stderr)
+    return 1 if res.errors else 0
