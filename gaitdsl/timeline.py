@@ -1,0 +1,477 @@
+"""Transitions as timelines (SPEC §3.5): exact checking, sampling, tables and reports.
+
+With t the time since the transition began, gait A runs at phase a₀ + t/T_A and gait B at
+b₀ + t/T_B. Leg i follows A until t₁, then either recirculates (`flight`, touching down at
+t₂ in B's configuration) or holds still in stance (`pause`), and follows B from t₂ on.
+Its stance set is therefore A's stance on [0, t₁), stance on [t₁, t₂) for a pause, and B's
+stance from t₂: exact half-open pieces in rational seconds, swept like a gait's
+(`gaitdsl.stance.sweep`). Nothing about validity is sampled.
+
+A retimed flight blends the two gaits' own flights: with s ∈ [0, 1] the flight fraction,
+θ(s) = (1 − s)·θ_A(t₁ + s F_A) + s·θ_B(t₂ − (1 − s) F_B) (F = each gait's nominal flight
+time), so it leaves A's liftoff angle and velocity and meets B's touchdown angle: the
+endpoint constraints (paper eqs. 11–12) hold by construction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from .analysis import GaitAnalysis, StanceAnalysis, analyse_intervals
+from .compile import Table, TableError
+from .errors import Diagnostic, diag
+from .model import Gait, LegSwitch, Transition
+from .report import SCHEMA_VERSION, legs_of, num, stance_json, stance_table_text, validity_json, verdict_text
+from .stance import sweep
+
+MATCH_TOLERANCE = Fraction(1, 1000)  # s: a written instant matches an event within 1 ms
+FLIGHT_SPEED_SAMPLES = 257  # points per retimed flight where the joint speed bound is evaluated
+
+
+# ----------------------------------------------------------------- gait events in time
+
+def phase_at(phase0: Fraction, period: Fraction, t: Fraction) -> Fraction:
+    return phase0 + t / period
+
+
+def stance_pieces_in_time(g: Gait, leg: int, phase0: Fraction, period: Fraction,
+                          lo: Fraction, hi: Fraction) -> list[tuple[Fraction, Fraction]]:
+    """Leg `leg` of gait g, run at phase0 + t/period: its stance pieces inside [lo, hi)."""
+    if hi <= lo:
+        return []
+    rho, delta = g.offsets[leg], g.duties[leg]
+    if delta <= 0:
+        return []
+    if delta >= 1:
+        return [(lo, hi)]
+    out = []
+    # touchdown k at t = (rho + k - phase0) * period
+    k = math.floor(phase_at(phase0, period, lo) - rho) - 1
+    while True:
+        td = (rho + k - phase0) * period
+        if td >= hi:
+            break
+        lift = td + delta * period
+        a, b = max(td, lo), min(lift, hi)
+        if a < b:
+            out.append((a, b))
+        k += 1
+    return out
+
+
+def nearest_event(t: Fraction, phase0: Fraction, period: Fraction, event_phase: Fraction) -> Fraction:
+    """The instant closest to t at which phase0 + t/period ≡ event_phase (mod 1)."""
+    k = round(phase_at(phase0, period, t) - event_phase)
+    return (event_phase + k - phase0) * period
+
+
+def in_gait_stance(g: Gait, leg: int, phase0: Fraction, period: Fraction, t: Fraction,
+                   closed: bool = False) -> bool:
+    u = (phase_at(phase0, period, t) - g.offsets[leg]) % 1
+    return u <= g.duties[leg] if closed else u < g.duties[leg]
+
+
+# ----------------------------------------------------------------- joint angles in time
+
+def gait_angles(a: GaitAnalysis, leg: int, joint: int, phase0: Fraction, period: Fraction,
+                times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unwrapped angle (rad) and velocity (rad/s) of one joint while running gait a."""
+    g = a.gait
+    phi = float(phase0) + times / float(period)
+    rel = phi - float(g.offsets[leg])
+    cycles = np.floor(rel)
+    u = rel - cycles
+    u = np.clip(u, 0.0, np.nextafter(1.0, 0.0))
+    theta, dtheta = a.curves[leg][joint].evaluate(u)
+    if g.robot.joints[joint].kind == "rotary":
+        theta = theta + 2 * math.pi * cycles
+    return theta, dtheta / float(period)
+
+
+@dataclass
+class LegPlan:
+    """How one leg moves through the transition, ready to sample."""
+
+    switch: LegSwitch
+    flight_a: float  # nominal flight time in A (s)
+    flight_b: float  # nominal flight time in B (s)
+    b_shift: list[float]  # per joint: added to B's angles so the leg is continuous at t₂
+    ratio: float
+
+
+@dataclass
+class TransitionAnalysis:
+    transition: Transition
+    source: GaitAnalysis
+    target: GaitAnalysis
+    switches: list[LegSwitch]  # snapped to exact instants
+    stance: StanceAnalysis | None
+    duration: Fraction
+    plans: list[LegPlan] = field(default_factory=list)
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+
+    @property
+    def span(self):
+        return self.transition.span
+
+    @property
+    def ratio(self) -> float:
+        return min((p.ratio for p in self.plans), default=1.0)
+
+    @property
+    def ok(self) -> bool:
+        return self.stance is not None and not any(d.severity == "error" for d in self.diagnostics)
+
+
+def _a_b(ta: TransitionAnalysis):
+    t = ta.transition
+    return (t.source_gait, t.source_phase, t.source_gait.period,
+            t.target_gait, t.target_phase, t.target_period)
+
+
+def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> TransitionAnalysis:
+    """Check a transition fully: switch instants, pauses, speeds, validity at every instant."""
+    A, B = t.source_gait, t.target_gait
+    aA, aB = gaits[A.name], gaits[B.name]
+    TA, TB = A.period, t.target_period
+    a0, b0 = t.source_phase, t.target_phase
+    robot = t.robot
+    ds: list[Diagnostic] = []
+    snapped: list[LegSwitch] = []
+    for sw in t.switches:
+        i, leg = sw.leg, robot.legs[sw.leg].id
+        t1, t2 = sw.start, sw.end
+        if sw.kind == "flight":
+            if not 0 < A.duties[i] < 1:
+                ds.append(diag("G401", f"leg {leg} never lifts off in {A.name!r} (duty {float(A.duties[i]):g})", sw.span))
+                continue
+            lift = nearest_event(t1, a0, TA, A.offsets[i] + A.duties[i])
+            if abs(lift - t1) > MATCH_TOLERANCE:
+                ds.append(diag("G401", f"leg {leg} lifts off at {float(t1):.6g} s, but in {A.name!r} it lifts off "
+                               f"at {float(lift):.6g} s (nearest)", sw.span,
+                               f"liftoffs of leg {leg} are {float(A.duties[i] * TA):.6g} s after its touchdowns, "
+                               f"every {float(TA):.6g} s"))
+                continue
+            td = nearest_event(t2, b0, TB, B.offsets[i])
+            if abs(td - t2) > MATCH_TOLERANCE:
+                ds.append(diag("G402", f"leg {leg} touches down at {float(t2):.6g} s, but in {B.name!r} it touches "
+                               f"down at {float(td):.6g} s (nearest)", sw.span,
+                               f"touchdowns of leg {leg} in {B.name!r} come every {float(TB):.6g} s"))
+                continue
+            if td < lift:
+                ds.append(diag("G410", f"leg {leg} touches down ({float(td):.6g} s) before it lifts off "
+                               f"({float(lift):.6g} s)", sw.span))
+                continue
+            snapped.append(LegSwitch(leg=i, kind="flight", start=lift, end=td, span=sw.span))
+        else:
+            if not in_gait_stance(A, i, a0, TA, t1, closed=True):
+                ds.append(diag("G405", f"leg {leg} is not in stance in {A.name!r} at {float(t1):.6g} s, so it "
+                               "cannot pause there", sw.span, "a pause starts while the leg is in stance"))
+                continue
+            if not in_gait_stance(B, i, b0, TB, t2):
+                ds.append(diag("G405", f"leg {leg} is not in stance in {B.name!r} at {float(t2):.6g} s, so the "
+                               "pause cannot end there", sw.span, "a pause ends inside the target gait's stance"))
+                continue
+            snapped.append(LegSwitch(leg=i, kind="pause", start=t1, end=t2, span=sw.span))
+    if len(snapped) != len(t.switches):
+        return TransitionAnalysis(t, aA, aB, snapped, None, t.end, [], ds)
+    last = max(s.end for s in snapped)
+    if t.end < last - MATCH_TOLERANCE:
+        ds.append(diag("G406", f"end {float(t.end):.6g} s is before the last switch ({float(last):.6g} s)",
+                       t.span, f"write `end {float(last):.6g} s` or later"))
+        return TransitionAnalysis(t, aA, aB, snapped, None, t.end, [], ds)
+    end = max(t.end, last)
+    pieces = []
+    for s in snapped:
+        p = stance_pieces_in_time(A, s.leg, a0, TA, Fraction(0), s.start)
+        if s.kind == "pause" and s.end > s.start:
+            p.append((s.start, s.end))
+        p += stance_pieces_in_time(B, s.leg, b0, TB, s.end, end)
+        pieces.append(_merge(p))
+    if end > 0:
+        intervals = sweep(pieces, Fraction(0), end)
+    else:
+        intervals = []
+    stance = analyse_intervals(intervals, robot, t.rule, False) if intervals else None
+    ta = TransitionAnalysis(t, aA, aB, snapped, stance, end, [], ds)
+    if stance is not None and stance.violations:
+        v = stance.violations[0]
+        more = len(stance.violations) - 1
+        ds.append(diag("G407", f"transition {t.name!r} is invalid: {v.reason} on [{float(v.start):.6g} s, "
+                       f"{float(v.end):.6g} s) with legs {{{', '.join(legs_of(robot, v.mask))}}} down"
+                       + (f" (and {more} more)" if more else ""), t.span,
+                       f"the rule is `{stance.rule}`"))
+    if aA.curves is not None and aB.curves is not None and (aA.curves or not robot.joints) and (aB.curves or not robot.joints):
+        ta.plans = [_plan(ta, s) for s in snapped]
+        _check_flight_speeds(ta)
+        _check_pause_angles(ta)
+    else:
+        ta.plans = [LegPlan(s, 0.0, 0.0, [], _ratio(B, TB, s)) for s in snapped]
+    return ta
+
+
+def _merge(p: list[tuple[Fraction, Fraction]]) -> list[tuple[Fraction, Fraction]]:
+    out: list[tuple[Fraction, Fraction]] = []
+    for a, b in sorted(x for x in p if x[0] < x[1]):
+        if out and a <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((a, b))
+    return out
+
+
+def _ratio(B: Gait, TB: Fraction, s: LegSwitch) -> float:
+    if s.kind == "pause":
+        return 1.0
+    nominal = (1 - B.duties[s.leg]) * TB
+    if nominal <= 0:
+        return 1.0
+    return float(min(Fraction(1), (s.end - s.start) / nominal))
+
+
+def _plan(ta: TransitionAnalysis, s: LegSwitch) -> LegPlan:
+    A, a0, TA, B, b0, TB = _a_b(ta)
+    i = s.leg
+    fa = float((1 - A.duties[i]) * TA)
+    fb = float((1 - B.duties[i]) * TB)
+    shifts = []
+    for j, joint in enumerate(ta.transition.robot.joints):
+        end_a = _angle_a(ta, i, j, s)
+        tb = np.array([float(s.end)])
+        th_b = gait_angles(ta.target, i, j, b0, TB, tb)[0][0]
+        if s.kind == "flight":
+            # B's flight starts at t2 - fb; align B's revolutions with A at the liftoff
+            th_b_start = gait_angles(ta.target, i, j, b0, TB, np.array([float(s.end) - fb]))[0][0]
+            gap = end_a - th_b_start
+        else:
+            gap = end_a - th_b
+        shift = 2 * math.pi * round(gap / (2 * math.pi)) if joint.kind == "rotary" else 0.0
+        shifts.append(shift)
+    return LegPlan(s, fa, fb, shifts, _ratio(B, TB, s))
+
+
+def _angle_a(ta: TransitionAnalysis, i: int, j: int, s: LegSwitch) -> float:
+    A, a0, TA, *_ = _a_b(ta)
+    return gait_angles(ta.source, i, j, a0, TA, np.array([float(s.start)]))[0][0]
+
+
+def _flight(ta: TransitionAnalysis, plan: LegPlan, j: int, times: np.ndarray):
+    A, a0, TA, B, b0, TB = _a_b(ta)
+    s = plan.switch
+    t1, t2 = float(s.start), float(s.end)
+    length = t2 - t1
+    if length <= 0:
+        th, _ = gait_angles(ta.target, s.leg, j, b0, TB, np.full_like(times, t2))
+        return th + plan.b_shift[j], np.zeros_like(times)
+    frac = np.clip((times - t1) / length, 0.0, 1.0)
+    ta_times = t1 + frac * plan.flight_a
+    tb_times = t2 - (1 - frac) * plan.flight_b
+    tha, va = gait_angles(ta.source, s.leg, j, a0, TA, ta_times)
+    thb, vb = gait_angles(ta.target, s.leg, j, b0, TB, tb_times)
+    thb = thb + plan.b_shift[j]
+    theta = (1 - frac) * tha + frac * thb
+    dtheta_ds = thb - tha + (1 - frac) * va * plan.flight_a + frac * vb * plan.flight_b
+    return theta, dtheta_ds / length
+
+
+def _check_flight_speeds(ta: TransitionAnalysis) -> None:
+    robot = ta.transition.robot
+    for plan in ta.plans:
+        s = plan.switch
+        if s.kind != "flight" or s.end <= s.start:
+            continue
+        times = np.linspace(float(s.start), float(s.end), FLIGHT_SPEED_SAMPLES)
+        for j, joint in enumerate(robot.joints):
+            if joint.max_speed is None:
+                continue
+            _, vel = _flight(ta, plan, j, times)
+            peak = float(np.abs(vel).max())
+            if peak > joint.max_speed * (1 + 1e-9):
+                ta.diagnostics.append(diag(
+                    "G409", f"leg {robot.legs[s.leg].id}'s retimed flight reaches {peak:.4g} rad/s on joint "
+                    f"{joint.name}; its max speed is {joint.max_speed:.4g} rad/s", s.span or ta.span,
+                    "give the flight more time (a later touchdown)"))
+
+
+def _check_pause_angles(ta: TransitionAnalysis) -> None:
+    """A pause must end where B's stance has the leg at the angle it holds."""
+    A, a0, TA, B, b0, TB = _a_b(ta)
+    robot = ta.transition.robot
+    for plan in ta.plans:
+        s = plan.switch
+        if s.kind != "pause":
+            continue
+        for j, joint in enumerate(robot.joints):
+            held = _angle_a(ta, s.leg, j, s)
+            th_b, v_b = gait_angles(ta.target, s.leg, j, b0, TB, np.array([float(s.end)]))
+            gap = abs(held - (th_b[0] + plan.b_shift[j]))
+            tol = abs(v_b[0]) * float(MATCH_TOLERANCE) + 1e-6
+            if gap > tol:
+                ta.diagnostics.append(diag(
+                    "G405", f"leg {robot.legs[s.leg].id} pauses at {math.degrees(held):.4g}° on joint {joint.name}, "
+                    f"but {B.name!r} has it at {math.degrees(th_b[0] + plan.b_shift[j]):.4g}° at "
+                    f"{float(s.end):.6g} s", s.span or ta.span,
+                    "end the pause when the target gait's stance reaches the held angle"))
+
+
+def sample_transition(ta: TransitionAnalysis, times: np.ndarray):
+    """Positions [S, L, J], velocities [S, L, J] and contacts [S, L] at arbitrary times (s).
+
+    Before 0 the robot runs pure A; after the end, pure B (with each leg's continuity shift).
+    """
+    A, a0, TA, B, b0, TB = _a_b(ta)
+    robot = ta.transition.robot
+    times = np.asarray(times, dtype=float)
+    S, L, J = len(times), len(robot.legs), len(robot.joints)
+    pos, vel = np.zeros((S, L, J)), np.zeros((S, L, J))
+    contact = np.zeros((S, L), dtype=np.uint8)
+    for plan in ta.plans:
+        s = plan.switch
+        i = s.leg
+        t1, t2 = float(s.start), float(s.end)
+        before, after = times < t1, times >= t2
+        during = ~before & ~after
+        contact[:, i] = _contacts_float(A, i, a0, TA, times) * before + _contacts_float(B, i, b0, TB, times) * after
+        if s.kind == "pause":
+            contact[during, i] = 1
+        for j in range(J):
+            tha, va = gait_angles(ta.source, i, j, a0, TA, times)
+            thb, vb = gait_angles(ta.target, i, j, b0, TB, times)
+            thb = thb + plan.b_shift[j]
+            if s.kind == "flight":
+                thf, vf = _flight(ta, plan, j, times)
+            else:
+                thf = np.full(S, _angle_a(ta, i, j, s))
+                vf = np.zeros(S)
+            pos[:, i, j] = np.where(before, tha, np.where(after, thb, thf))
+            vel[:, i, j] = np.where(before, va, np.where(after, vb, vf))
+    return pos, vel, contact
+
+
+def _contacts_float(g: Gait, leg: int, phase0: Fraction, period: Fraction, times: np.ndarray) -> np.ndarray:
+    """Contacts for plotting at float times (tables use the exact version)."""
+    u = np.mod(float(phase0) + times / float(period) - float(g.offsets[leg]), 1.0)
+    return (u < float(g.duties[leg])).astype(np.uint8)
+
+
+def exact_contacts(ta: TransitionAnalysis, times: list[Fraction]) -> np.ndarray:
+    """Contacts at exact sample times, from each leg's stance function."""
+    A, a0, TA, B, b0, TB = _a_b(ta)
+    out = np.zeros((len(times), len(ta.transition.robot.legs)), dtype=np.uint8)
+    for s in ta.switches:
+        for k, t in enumerate(times):
+            if t < s.start:
+                c = in_gait_stance(A, s.leg, a0, TA, t)
+            elif t < s.end:
+                c = s.kind == "pause"
+            else:
+                c = in_gait_stance(B, s.leg, b0, TB, t)
+            out[k, s.leg] = c
+    return out
+
+
+def transition_table(ta: TransitionAnalysis, samples: int = 1000) -> Table:
+    """Sample a checked transition at times k·D/(N−1), k = 0..N−1, and verify it."""
+    robot = ta.transition.robot
+    n = max(samples, 2)
+    exact_times = [ta.duration * k / (n - 1) for k in range(n)]
+    grid = np.array([float(t) for t in exact_times])
+    pos, vel, _ = sample_transition(ta, grid)
+    contact = exact_contacts(ta, exact_times)
+    table = Table("transition", grid, pos, vel, contact, tuple(robot.leg_ids),
+                  tuple(j.name for j in robot.joints), float(ta.duration))
+    _verify(ta, table, exact_times)
+    return table
+
+
+def _verify(ta: TransitionAnalysis, t: Table, exact_times: list[Fraction]) -> None:
+    if ta.stance is None:
+        return
+    # contacts against the swept intervals (independent of the per-leg evaluation)
+    ivs = ta.stance.intervals
+    j = 0
+    for k, time in enumerate(exact_times):
+        if time >= ta.duration:
+            break
+        while ivs[j].end <= time:
+            j += 1
+        bits = [(ivs[j].mask >> i) & 1 for i in range(len(t.legs))]
+        if list(t.contact[k]) != bits:
+            raise TableError(f"transition contact at sample {k} disagrees with the exact stance set")
+    if t.position.size and not np.all(np.isfinite(t.position)):
+        raise TableError("non-finite transition table entry")
+    # continuity: no jump larger than the fastest motion over one sample step allows
+    if t.position.size and len(t.grid) > 1:
+        dt = t.grid[1] - t.grid[0]
+        steps = np.abs(np.diff(t.position, axis=0))
+        bound = np.abs(t.velocity).max() * dt * 2 + 1e-6
+        if steps.max() > bound:
+            raise TableError(f"transition position jumps {steps.max():.3g} rad between samples")
+
+
+# ----------------------------------------------------------------- reports
+
+def transition_report(ta: TransitionAnalysis) -> dict:
+    t = ta.transition
+    r = t.robot
+    out = {
+        "gaitc": SCHEMA_VERSION,
+        "kind": "transition",
+        "name": t.name,
+        "robot": r.name,
+        "source": t.source,
+        "legs": r.leg_ids,
+        "leg_labels": [leg.label for leg in r.legs],
+        "from": t.source_gait.name,
+        "to": t.target_gait.name,
+        "source_phase": float(t.source_phase),
+        "target_phase": float(t.target_phase),
+        "source_period_s": float(t.source_gait.period),
+        "target_period_s": float(t.target_period),
+        "duration_s": float(ta.duration),
+        "legs_schedule": [{"leg": r.legs[p.switch.leg].id, "kind": p.switch.kind, "start_s": float(p.switch.start),
+                           "end_s": float(p.switch.end), "ratio": p.ratio} for p in ta.plans],
+        "recirculation_ratio": ta.ratio,
+    }
+    if ta.stance is not None:
+        out["stance"] = stance_json(ta.stance, r)
+        out["validity"] = validity_json(ta.stance, r)
+    else:
+        out["validity"] = {"valid": False, "rule": "", "violations": []}
+    out["diagnostics"] = [d.to_json() for d in ta.diagnostics]
+    return out
+
+
+def transition_text(ta: TransitionAnalysis) -> str:
+    t = ta.transition
+    r = t.robot
+    lines = [f"transition {t.name} on {r.name}  ({t.source})",
+             f"  from {t.source_gait.name} at phase {num(t.source_phase)} (period {num(t.source_gait.period)} s) "
+             f"to {t.target_gait.name} at phase {num(t.target_phase)} (period {num(t.target_period)} s)",
+             f"  duration {num(ta.duration)} s, recirculation ratio {ta.ratio:.4g}",
+             f"    {'leg':<8} {'kind':<7} {'start s':>10} {'end s':>10} {'ratio':>7}"]
+    for p in ta.plans:
+        s = p.switch
+        lines.append(f"    {r.legs[s.leg].id:<8} {s.kind:<7} {num(s.start):>10} {num(s.end):>10} {p.ratio:>7.4g}")
+    if ta.stance is not None:
+        lines += stance_table_text(ta.stance, r, "seconds")
+        lines.append(f"  stance count: min {ta.stance.min_count}, max {ta.stance.max_count}")
+        lines.append(f"  rule: {ta.stance.rule}")
+        lines.append(f"  verdict: {verdict_text(ta.stance)}")
+    else:
+        lines.append("  verdict: not checked (see errors)")
+    return "\n".join(lines)
+
+
+def transition_summary_line(ta: TransitionAnalysis) -> str:
+    t = ta.transition
+    if ta.stance is None:
+        return f"{t.source}: transition {t.name}: errors"
+    verdict = verdict_text(ta.stance) if ta.ok or not ta.stance.valid else "errors"
+    return (f"{t.source}: transition {t.name} ({t.source_gait.name} -> {t.target_gait.name}): {verdict}, "
+            f"stance {ta.stance.min_count}–{ta.stance.max_count}, {num(ta.duration, 4)} s, "
+            f"ratio {ta.ratio:.3g}")

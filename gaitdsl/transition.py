@@ -1,0 +1,773 @@
+"""Stage 6: searching for transitions between two gaits (SPEC §5, paper section IV-B).
+
+The search, for gaits A and B on one robot:
+
+1. Ground-speed matching (eq. 9): B runs at T_B' = T_B·γ_B/γ_A so both move the body at
+   the same speed (a nominally slower gait recirculates faster).
+2. Time runs with A at phase 0 at t = 0; B is shifted by a free offset `shift` (its phase
+   at t is (t − shift)/T_B'). Candidate shifts are every shift at which a B event (a
+   touchdown or liftoff) coincides with an A event in the horizon, the points just before
+   them, and a uniform grid: between consecutive candidates the order of all events, and
+   so the validity of every combination, is constant.
+3. Per leg, options are (liftoff in A, touchdown in B) pairs over `max_cycles` cycles, and
+   (where the robot allows it) stance pauses from an A liftoff or touchdown to the instant
+   B's stance reaches the held angle.
+4. For one shift, the instants of all events cut time into elementary intervals; an option
+   is a boolean stance vector over them, so a combination's stance masks are a bitwise OR
+   and its validity a table lookup — every combination of every leg is checked exactly and
+   at once with numpy. The recirculation ratio is maximised by bisection over the options'
+   ratios (for monotone rules a higher threshold only removes stance), then the shortest
+   duration wins.
+5. A leg's retimed flight must also respect each joint's `max speed`: its peak speed over
+   the blended flight is (max |dθ/ds|)/(t₂ − t₁), so each leg has a minimum flight time.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from .analysis import GaitAnalysis
+from .model import Gait, Robot
+from .rules import AllOf, AnyOf, Compare, Evaluator, Not, Rule
+from .stance import sweep
+from .timeline import FLIGHT_SPEED_SAMPLES, gait_angles, stance_pieces_in_time
+
+DEFAULT_MAX_CYCLES = 3
+MAX_MAX_CYCLES = 8
+GRID = 24  # uniform shifts added to the event-coincidence candidates
+MAX_COMBINATIONS = 400_000  # per shift; beyond this legs are searched greedily
+
+
+class NoTransition(Exception):
+    """No valid transition exists; `reason` says which constraint blocks it."""
+
+    def __init__(self, reason: str, near_miss: str | None = None):
+        super().__init__(reason)
+        self.reason, self.near_miss = reason, near_miss
+
+
+@dataclass(frozen=True)
+class Option:
+    """One way for a leg to switch: flight (liftoff → touchdown) or pause."""
+
+    kind: str  # "flight" | "pause"
+    start: Fraction  # search time (A at phase 0 at t = 0)
+    end: Fraction
+    ratio: Fraction
+
+
+@dataclass
+class Found:
+    source: Gait
+    target: Gait
+    target_period: Fraction
+    speed_matched: bool
+    source_phase: Fraction
+    target_phase: Fraction
+    options: list[Option]  # per leg, times relative to the transition's start
+    duration: Fraction
+    ratio: Fraction
+    candidates_tried: int = 0
+    simple: bool = False
+    notes: list[str] = field(default_factory=list)
+
+
+def is_monotone(rule: Rule) -> bool:
+    """True when adding legs to the stance set can never make the rule fail."""
+    if isinstance(rule, Compare):
+        return rule.op in (">=", ">")
+    if isinstance(rule, (AllOf, AnyOf)):
+        return all(is_monotone(r) for r in rule.items)
+    if isinstance(rule, Not):
+        return False
+    return True
+
+
+def matched_period(A: Gait, B: Gait, aA: GaitAnalysis, aB: GaitAnalysis, speed_match: bool) -> tuple[Fraction, bool]:
+    if speed_match and aA.ground_speed and aB.ground_speed:
+        return B.period * aB.ground_speed / aA.ground_speed, True
+    return B.period, False
+
+
+def _min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) -> list[float]:
+    """Per leg, the shortest retimed flight that keeps every joint within its max speed."""
+    A, B, robot = aA.gait, aB.gait, aA.gait.robot
+    out = []
+    s = np.linspace(0.0, 1.0, FLIGHT_SPEED_SAMPLES)
+    for i in range(len(robot.legs)):
+        need = 0.0
+        for j, joint in enumerate(robot.joints):
+            if joint.max_speed is None or not aA.curves or not aB.curves:
+                continue
+            fa = float((1 - A.duties[i]) * A.period)
+            fb = float((1 - B.duties[i]) * TB)
+            t_lift = float((A.offsets[i] + A.duties[i]) * A.period)
+            t_td = float((B.offsets[i] + 1) * TB)
+            tha, va = gait_angles(aA, i, j, Fraction(0), A.period, t_lift + s * fa)
+            thb, vb = gait_angles(aB, i, j, Fraction(0), TB, t_td - (1 - s) * fb)
+            if joint.kind == "rotary":
+                thb = thb + 2 * math.pi * round((tha[0] - thb[0]) / (2 * math.pi))
+            dth = thb - tha + (1 - s) * va * fa + s * vb * fb
+            need = max(need, float(np.abs(dth).max()) / joint.max_speed)
+        out.append(need)
+    return out
+
+
+class _Problem:
+    """Everything about (A, B) that does not depend on the shift."""
+
+    def __init__(self, aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction, max_cycles: int,
+                 allow_pause: bool, order: list[list[int]] | None, rule: Rule):
+        self.aA, self.aB = aA, aB
+        self.A, self.B = aA.gait, aB.gait
+        self.robot: Robot = self.A.robot
+        self.n = len(self.robot.legs)
+        self.TA, self.TB = self.A.period, TB
+        self.K = max_cycles
+        self.allow_pause = allow_pause and self.robot.stance_pause_allowed and bool(self.robot.joints) \
+            and bool(aA.curves) and bool(aB.curves)
+        self.order = order
+        self.rule = rule
+        self.monotone = is_monotone(rule)
+        self.ev = Evaluator(rule, self.robot.positions, self.robot.com)
+        self.min_flight = [Fraction(x).limit_denominator(10**9) for x in _min_flight_times(aA, aB, TB)]
+        self.nominal_b = [(1 - d) * TB for d in self.B.duties]
+        self.lift_phase = [(o + d) % 1 for o, d in zip(self.A.offsets, self.A.duties)]
+        self.valid_cache: dict[int, bool] = {}
+
+    def valid(self, mask: int) -> bool:
+        v = self.valid_cache.get(mask)
+        if v is None:
+            v = self.valid_cache[mask] = self.ev.holds(mask)
+        return v
+
+    def liftoffs(self, leg: int) -> list[Fraction]:
+        if self.A.duties[leg] >= 1:
+            return []
+        return [(self.lift_phase[leg] + k) * self.TA for k in range(self.K)]
+
+    def ratio(self, leg: int, flight: Fraction) -> Fraction:
+        nominal = self.nominal_b[leg]
+        if nominal <= 0:
+            return Fraction(1)
+        return min(Fraction(1), flight / nominal)
+
+    def shifts(self) -> list[Fraction]:
+        """Candidate shifts of B in [0, T_B'), deterministic and sorted."""
+        A, B, TA, TB = self.A, self.B, self.TA, self.TB
+        horizon = (self.K + 2) * TA
+        a_events = set()
+        for i in range(self.n):
+            for k in range(self.K + 3):
+                a_events.add((A.offsets[i] + k) * TA)
+                a_events.add((A.offsets[i] + A.duties[i] + k) * TA)
+        a_events = {t for t in a_events if t <= horizon}
+        betas = set()
+        for i in range(self.n):
+            betas.add(B.offsets[i] % 1)
+            betas.add((B.offsets[i] + B.duties[i]) % 1)
+        cands = {(t - b * TB) % TB for t in a_events for b in betas}
+        cands |= {TB * k / GRID for k in range(GRID)}
+        ordered = sorted(cands)
+        out = set(ordered)
+        for x, y in zip(ordered, ordered[1:] + [ordered[0] + TB]):
+            gap = y - x
+            eps = min(gap / 2, TB / 1000)
+            out.add((y - eps) % TB)
+        return sorted(out)
+
+
+def _b_touchdowns(p: _Problem, leg: int, shift: Fraction, after: Fraction, upto: Fraction) -> list[Fraction]:
+    rho = p.B.offsets[leg]
+    k = math.floor((after - shift) / p.TB - rho)
+    out = []
+    while True:
+        t = (rho + k) * p.TB + shift
+        if t > upto:
+            break
+        if t > after:
+            out.append(t)
+        k += 1
+    return out
+
+
+def _pause_end(p: _Problem, leg: int, shift: Fraction, t1: Fraction) -> Fraction | None:
+    """First instant after t1 at which B's stance holds the angle A has at t1 (all joints)."""
+    A, B = p.A, p.B
+    th = [gait_angles(p.aA, leg, j, Fraction(0), p.TA, np.array([float(t1)]))[0][0]
+          for j in range(len(p.robot.joints))]
+    b0 = -shift / p.TB
+    rho, delta = B.offsets[leg], B.duties[leg]
+    if delta <= 0:
+        return None
+    k = math.floor((t1 - shift) / p.TB - rho)
+    for _ in range(p.K + 2):
+        td = (rho + k) * p.TB + shift
+        lift = td + delta * p.TB
+        k += 1
+        if lift <= t1:
+            continue
+        lo = max(td, t1)
+        # the first joint decides the instant (stance angles are monotone in time)
+        times = np.linspace(float(lo), float(lift), 512, endpoint=False)
+        tb, _ = gait_angles(p.aB, leg, 0, b0, p.TB, times)
+        if p.robot.joints[0].kind == "rotary":
+            tb = tb + 2 * math.pi * np.round((th[0] - tb) / (2 * math.pi))
+        diff = tb - th[0]
+        idx = np.nonzero(np.diff(np.sign(diff)) != 0)[0]
+        hit = None
+        if np.any(diff == 0):
+            hit = times[int(np.argmax(diff == 0))]
+        elif len(idx):
+            a, b = idx[0], idx[0] + 1
+            hit = times[a] - diff[a] * (times[b] - times[a]) / (diff[b] - diff[a])
+        if hit is None:
+            continue
+        t2 = Fraction(hit).limit_denominator(10**6)
+        if not (lo <= t2 < lift):
+            continue
+        ok = True
+        for j in range(1, len(p.robot.joints)):
+            tbj, vbj = gait_angles(p.aB, leg, j, b0, p.TB, np.array([float(t2)]))
+            if abs(tbj[0] - th[j]) > 1e-3 and p.robot.joints[j].kind == "limited":
+                ok = False
+        return t2 if ok else None
+    return None
+
+
+def _options(p: _Problem, shift: Fraction) -> list[list[Option]]:
+    """Every leg's options for this shift (flights first, then pauses)."""
+    horizon = (p.K + 1) * p.TA + 2 * p.TB
+    out = []
+    for i in range(p.n):
+        opts = []
+        for t1 in p.liftoffs(i):
+            need = max(p.min_flight[i], Fraction(0))
+            for t2 in _b_touchdowns(p, i, shift, t1, t1 + p.nominal_b[i] + p.TB + horizon):
+                if t2 - t1 < need or t2 <= t1:
+                    continue
+                r = p.ratio(i, t2 - t1)
+                opts.append(Option("flight", t1, t2, r))
+                if r >= 1:
+                    break
+        if p.allow_pause:
+            starts = set(p.liftoffs(i)) | {t - p.A.duties[i] * p.TA for t in p.liftoffs(i)}
+            for t1 in sorted(starts):
+                if t1 < 0:
+                    continue
+                t2 = _pause_end(p, i, shift, t1)
+                if t2 is not None:
+                    opts.append(Option("pause", t1, t2, Fraction(1)))
+        out.append(opts)
+    return out
+
+
+def _evaluate_shift(p: _Problem, shift: Fraction, best: tuple | None):
+    """Best (ratio, -duration, ...) combination at this shift, or None."""
+    opts = _options(p, shift)
+    if any(not o for o in opts):
+        return None, None
+    ub = min(max(o.ratio for o in leg) for leg in opts)
+    if best is not None and ub < best[0]:
+        return None, None
+    end = max(o.end for leg in opts for o in leg)
+    b0 = -shift / p.TB
+    events = {Fraction(0), end}
+    a_pieces = []
+    b_pieces = []
+    for i in range(p.n):
+        ap = stance_pieces_in_time(p.A, i, Fraction(0), p.TA, Fraction(0), end)
+        bp = stance_pieces_in_time(p.B, i, b0, p.TB, Fraction(0), end)
+        a_pieces.append(ap)
+        b_pieces.append(bp)
+        for a, b in ap + bp:
+            events.add(a)
+            events.add(b)
+    for leg in opts:
+        for o in leg:
+            events.add(o.start)
+            events.add(o.end)
+    grid = sorted(e for e in events if e <= end)
+    starts = grid[:-1]
+    E = len(starts)
+    index = {t: k for k, t in enumerate(grid)}
+
+    def indicator(pieces):
+        v = np.zeros(E, dtype=bool)
+        for a, b in pieces:
+            v[index[a]:index[b]] = True
+        return v
+
+    vecs = []  # per leg: [options, E] bool
+    for i in range(p.n):
+        A_ind, B_ind = indicator(a_pieces[i]), indicator(b_pieces[i])
+        rows = []
+        for o in opts[i]:
+            k1, k2 = index[o.start], index[o.end]
+            row = np.zeros(E, dtype=bool)
+            row[:k1] = A_ind[:k1]
+            if o.kind == "pause":
+                row[k1:k2] = True
+            row[k2:] = B_ind[k2:]
+            rows.append(row)
+        vecs.append(np.array(rows))
+    weights = [np.uint64(1) << np.uint64(i) for i in range(p.n)]
+
+    def feasible(threshold: Fraction):
+        """Valid combinations with every leg's ratio >= threshold: (choice array, masks) or None."""
+        allowed = []
+        for i in range(p.n):
+            idx = [k for k, o in enumerate(opts[i]) if o.ratio >= threshold]
+            if p.monotone:
+                # for each liftoff keep only the earliest qualifying touchdown (it dominates)
+                seen, keep = set(), []
+                for k in idx:
+                    key = (opts[i][k].kind, opts[i][k].start)
+                    if key not in seen:
+                        seen.add(key)
+                        keep.append(k)
+                idx = keep
+            if not idx:
+                return None
+            allowed.append(idx)
+        total = 1
+        for a in allowed:
+            total *= len(a)
+        if total > MAX_COMBINATIONS:
+            return None
+        masks = np.zeros((1, E), dtype=np.uint64)
+        choice = np.zeros((1, 0), dtype=np.int64)
+        for i in range(p.n):
+            leg_masks = vecs[i][allowed[i]].astype(np.uint64) * weights[i]  # [opts, E]
+            masks = (masks[:, None, :] | leg_masks[None, :, :]).reshape(-1, E)
+            choice = np.concatenate([np.repeat(choice, len(allowed[i]), axis=0),
+                                     np.tile(np.array(allowed[i])[:, None], (choice.shape[0], 1))], axis=1)
+            if p.monotone and i < p.n - 1:
+                rest = np.uint64(((1 << p.n) - 1) ^ ((1 << (i + 1)) - 1))
+                ok = _valid_rows(p, masks | rest)
+                masks, choice = masks[ok], choice[ok]
+                if len(masks) == 0:
+                    return None
+        ok = _valid_rows(p, masks)
+        if p.order:
+            ok &= _order_ok(p, opts, choice)
+        if not ok.any():
+            return None
+        return choice[ok]
+
+    ratios = sorted({o.ratio for leg in opts for o in leg if o.ratio <= ub}, reverse=True)
+    if best is not None:
+        ratios = [r for r in ratios if r >= best[0]]
+    if not ratios:
+        return None, None
+    found = None
+    if p.monotone:
+        lo, hi = 0, len(ratios) - 1  # ratios descending: find the first feasible index
+        if feasible(ratios[hi]) is None:
+            return None, _near_miss(p, opts, vecs, E, grid, shift)
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if feasible(ratios[mid]) is not None:
+                hi = mid
+            else:
+                lo = mid + 1
+        r = ratios[lo]
+        found = (r, feasible(r))
+    else:
+        for r in ratios:
+            c = feasible(r)
+            if c is not None:
+                found = (r, c)
+                break
+        if found is None:
+            return None, _near_miss(p, opts, vecs, E, grid, shift)
+    r, choices = found
+    best_combo = None
+    for row in choices:
+        sel = [opts[i][int(k)] for i, k in enumerate(row)]
+        ratio = min(o.ratio for o in sel)
+        start = min(o.start for o in sel)
+        duration = max(o.end for o in sel) - start
+        key = (ratio, -duration, tuple(-int(k) for k in row))
+        if best_combo is None or key > best_combo[0]:
+            best_combo = (key, sel, start, duration)
+    (ratio, neg_duration, _), sel, start, duration = best_combo
+    return (ratio, -duration, shift, sel, start), None
+
+
+def _valid_rows(p: _Problem, masks: np.ndarray) -> np.ndarray:
+    uniq, inv = np.unique(masks, return_inverse=True)
+    ok = np.array([p.valid(int(m)) for m in uniq], dtype=bool)
+    return ok[inv.reshape(masks.shape)].all(axis=1)
+
+
+def _order_ok(p: _Problem, opts, choice: np.ndarray) -> np.ndarray:
+    starts = np.array([[float(opts[i][int(k)].start) for i, k in enumerate(row)] for row in choice])
+    ok = np.ones(len(choice), dtype=bool)
+    for g1, g2 in zip(p.order, p.order[1:]):
+        ok &= starts[:, g1].max(axis=1) <= starts[:, g2].min(axis=1)
+    return ok
+
+
+def _near_miss(p: _Problem, opts, vecs, E, grid, shift):
+    """The least-bad combination at this shift (earliest touchdowns), described."""
+    sel = []
+    for i in range(p.n):
+        flights = [o for o in opts[i]]
+        sel.append(min(flights, key=lambda o: (o.end - o.start, o.start)))
+    pieces = []
+    b0 = -shift / p.TB
+    end = max(o.end for o in sel)
+    for i, o in enumerate(sel):
+        pc = stance_pieces_in_time(p.A, i, Fraction(0), p.TA, Fraction(0), o.start)
+        if o.kind == "pause":
+            pc.append((o.start, o.end))
+        pc += stance_pieces_in_time(p.B, i, b0, p.TB, o.end, end)
+        pieces.append(sorted(pc))
+    ivs = sweep(pieces, Fraction(0), end)
+    bad = [iv for iv in ivs if not p.valid(iv.mask)]
+    if not bad:
+        return None
+    bad_time = sum((iv.end - iv.start for iv in bad), Fraction(0))
+    iv = bad[0]
+    legs = [p.robot.legs[i].id for i in range(p.n) if iv.mask >> i & 1]
+    up = [p.robot.legs[i].id for i in range(p.n) if not iv.mask >> i & 1]
+    return (bad_time, f"{p.ev.explain(iv.mask)} for {float(iv.end - iv.start):.4g} s "
+            f"(legs {', '.join(legs) or 'none'} down; {', '.join(up)} recirculating)")
+
+
+def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_cycles: int = DEFAULT_MAX_CYCLES,
+           allow_pause: bool = True, order: list[list[int]] | None = None, rule: Rule | None = None) -> Found:
+    """Find the best flight-retimed (and paused) transition from A to B; raise NoTransition."""
+    A, B = aA.gait, aB.gait
+    if A.robot.name != B.robot.name:
+        raise NoTransition(f"{A.name!r} is on robot {A.robot.name!r} and {B.name!r} on {B.robot.name!r}")
+    if not 1 <= max_cycles <= MAX_MAX_CYCLES:
+        raise NoTransition(f"--max-cycles must be between 1 and {MAX_MAX_CYCLES}")
+    rule = rule or A.robot.rule
+    TB, matched = matched_period(A, B, aA, aB, speed_match)
+    p = _Problem(aA, aB, TB, max_cycles, allow_pause, order, rule)
+    for g, a in ((A, aA), (B, aB)):
+        bad = [iv for iv in a.stance.intervals if not p.valid(iv.mask)]
+        if bad:
+            raise NoTransition(f"gait {g.name!r} itself breaks `{rule_text_of(rule)}` on "
+                               f"[{float(bad[0].start):.4g}, {float(bad[0].end):.4g}) of its cycle "
+                               f"({p.ev.explain(bad[0].mask)}), so no transition {'out of' if g is A else 'into'} "
+                               "it stays valid")
+    for i in range(p.n):
+        if not p.liftoffs(i) and not p.allow_pause:
+            raise NoTransition(f"leg {A.robot.legs[i].id} never lifts off in {A.name!r} (duty 1) and the robot "
+                               "forbids stance pauses")
+    best = None
+    near = None
+    tried = 0
+    for shift in p.shifts():
+        tried += 1
+        res, miss = _evaluate_shift(p, shift, best)
+        if res is not None and (best is None or (res[0], res[1]) > (best[0], best[1])):
+            best = res
+        if miss is not None and (near is None or miss[0] < near[0]):
+            near = miss
+    if best is None:
+        why = f"no start phase keeps `{rule_text_of(rule)}` with every leg switching once within {max_cycles} cycles"
+        raise NoTransition(why, near[1] if near else None)
+    ratio, neg_duration, shift, sel, start = best
+    # rebase: the transition starts at the first switch
+    opts = [Option(o.kind, o.start - start, o.end - start, o.ratio) for o in sel]
+    source_phase = (start / p.TA) % 1
+    target_phase = ((start - shift) / TB) % 1
+    return Found(A, B, TB, matched, source_phase, target_phase, opts, -neg_duration, ratio, tried)
+
+
+def rule_text_of(rule: Rule) -> str:
+    from .rules import rule_text
+
+    return rule_text(rule)
+
+
+# ----------------------------------------------------------------- writing .gait transitions
+
+def exact_text(x: Fraction) -> str:
+    """A number that parses back to exactly x: a decimal when finite, else a fraction."""
+    d = x.denominator
+    while d % 2 == 0:
+        d //= 2
+    while d % 5 == 0:
+        d //= 5
+    if d == 1:
+        # finite decimal
+        sign = "-" if x < 0 else ""
+        ax = abs(x)
+        digits = 0
+        while (ax * 10 ** digits).denominator != 1:
+            digits += 1
+        whole = ax * 10 ** digits
+        s = str(whole.numerator).rjust(digits + 1, "0")
+        out = s[:-digits] + "." + s[-digits:] if digits else s
+        return sign + out
+    return f"{x.numerator}/{x.denominator}"
+
+
+def _import_path(gait_source: str, gait_file: Path | None, out_path: Path) -> str:
+    if gait_source.startswith("@"):
+        return gait_source
+    rel = os.path.relpath(Path(gait_file).resolve(), out_path.resolve().parent)
+    return Path(rel).as_posix()
+
+
+def transition_source(found: Found, name: str, imports: list[str]) -> str:
+    A, B = found.source, found.target
+    robot = A.robot
+    lines = [f"# Generated by `gaitc transition`: {A.name} -> {B.name} on {robot.name}.",
+             f"# Optimised: recirculation ratio {float(found.ratio):.6g} (the smallest over legs of",
+             f"# min(1, flight time / the leg's nominal flight time in {B.name})), then the shortest",
+             f"# duration, {float(found.duration):.6g} s, over {found.candidates_tried} relative start phases.",
+             f"# Start phases: {A.name} {float(found.source_phase):.6g}, {B.name} {float(found.target_phase):.6g}."]
+    if found.speed_matched:
+        lines.append(f"# Ground-speed matching (eq. 9): {B.name} runs at {float(found.target_period):.6g} s instead of "
+                     f"{float(B.period):.6g} s so it moves the body as fast as {A.name}.")
+    else:
+        lines.append(f"# No ground-speed matching: {B.name} runs at its own period.")
+    lines.append("# Times are exact (fractions where a decimal would round).")
+    for imp in imports:
+        lines.append(f'import "{imp}"')
+    lines += ["", f"transition {name} on {robot.name} {{",
+              f"    from {A.name} at {exact_text(found.source_phase)}",
+              f"    to {B.name} at {exact_text(found.target_phase)}",
+              f"    target period {exact_text(found.target_period)} s"]
+    for leg, o in zip(robot.legs, found.options):
+        lines.append(f"    leg {leg.id} {o.kind} {exact_text(o.start)} s -> {exact_text(o.end)} s"
+                     + (f"   # ratio {float(o.ratio):.4g}" if o.kind == "flight" else ""))
+    lines.append(f"    end {exact_text(found.duration)} s")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def parse_order(spec: str | None, robot: Robot) -> list[list[int]] | None:
+    """'1 4, 2 5, 3 6' → [[0, 3], [1, 4], [2, 5]] (groups switch in this order)."""
+    if not spec:
+        return None
+    from .loader import UsageError
+
+    ids = robot.leg_ids
+    groups = []
+    for part in spec.split(","):
+        g = []
+        for tok in part.split():
+            if tok not in ids:
+                raise UsageError(f"--order names leg {tok!r}, which robot {robot.name!r} does not have")
+            g.append(ids.index(tok))
+        if g:
+            groups.append(g)
+    return groups or None
+
+
+# ----------------------------------------------------------------- command line
+
+def _echo(msg: str, err: bool = False) -> None:
+    import typer
+
+    typer.echo(msg, err=err)
+
+
+def _gaits_in(res, path_key: str) -> list[str]:
+    return [n for n in res.checked.declared_in(path_key) if n in res.gaits]
+
+
+def _pick(res, key: str, wanted: str | None, flag: str, path: str) -> str:
+    from .loader import UsageError
+
+    names = _gaits_in(res, key)
+    if wanted is not None:
+        if wanted not in res.gaits:
+            raise UsageError(f"{flag} {wanted}: no gait of that name in {path} (gaits: {', '.join(names) or 'none'})")
+        return wanted
+    if len(names) != 1:
+        raise UsageError(f"{path} declares {len(names)} gaits ({', '.join(names) or 'none'}); choose one with {flag}")
+    return names[0]
+
+
+def _file_of(res, display: str) -> Path | None:
+    for lf in res.checked.program.files.values():
+        if lf.display == display:
+            return Path(lf.key)
+    return None
+
+
+def generate(res, a_name: str, b_name: str, out_path: Path, *, speed_match: bool, max_cycles: int,
+             order: str | None, allow_pause: bool = True) -> tuple[str, Found]:
+    """Search A -> B and return the transition file's text (imports relative to out_path)."""
+    aA, aB = res.gaits[a_name], res.gaits[b_name]
+    found = search(aA, aB, speed_match=speed_match, max_cycles=max_cycles, allow_pause=allow_pause,
+                   order=parse_order(order, aA.gait.robot))
+    imports = []
+    for g in (found.source, found.target):
+        imp = _import_path(g.source, _file_of(res, g.source), out_path)
+        if imp not in imports:
+            imports.append(imp)
+    return transition_source(found, f"{a_name}_to_{b_name}", imports), found
+
+
+def recheck(text: str, out_path: Path):
+    """Check a generated transition with the independent checker, from where it will live."""
+    import tempfile
+
+    from .api import check
+
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{out_path.stem}.", suffix=".gait", dir=out_path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        return check([tmp])
+    finally:
+        os.unlink(tmp)
+
+
+def run_transition_cli(*, a, b, from_, to, out, fmt, all_dir, speed_match, max_cycles, order,
+                       include_dynamic, jobs) -> int:
+    import json
+
+    from .api import check
+    from .emit import write_all
+    from .errors import diag, format_text
+    from .loader import UsageError
+    from .timeline import transition_report, transition_text
+
+    if all_dir is not None:
+        return run_all(all_dir, out, speed_match=speed_match, max_cycles=max_cycles, include_dynamic=include_dynamic,
+                       jobs=jobs, order=order)
+    if a is None or b is None:
+        raise UsageError("give two files, A.gait B.gait (or --all DIR)")
+    res = check([a, b])
+    if res.errors:
+        for d in res.diagnostics:
+            _echo(format_text(d, res.sources), err=True)
+        return 1
+    roots = res.checked.program.roots
+    a_name = _pick(res, roots[0], from_, "--from", a)
+    b_name = _pick(res, roots[-1], to, "--to", b)
+    if a_name == b_name:
+        raise UsageError(f"source and target are the same gait ({a_name}); give --from and --to")
+    out_path = Path(out) if out is not None else Path(f"{a_name}_to_{b_name}.gait")
+    try:
+        text, found = generate(res, a_name, b_name, out_path, speed_match=speed_match, max_cycles=max_cycles,
+                               order=order)
+    except NoTransition as e:
+        msg = f"no transition from {a_name!r} to {b_name!r}: {e.reason}"
+        hint = f"best near miss: {e.near_miss}" if e.near_miss else None
+        if fmt == "json":
+            d = diag("G412", msg, None, hint)
+            _echo(json.dumps({"gaitc": 1, "reports": [], "diagnostics": [d.to_json()]}, indent=2))
+        else:
+            _echo(f"gaitc: {msg}", err=True)
+            if hint:
+                _echo(f"  {hint}", err=True)
+        return 1
+    checked = recheck(text, out_path)
+    name = f"{a_name}_to_{b_name}"
+    ta = checked.transitions.get(name)
+    if checked.errors or ta is None or not ta.ok:
+        for d in checked.diagnostics:
+            _echo(format_text(d, checked.sources), err=True)
+        raise RuntimeError("the generated transition did not re-check valid")
+    write_all([(out_path, text.encode("utf-8"))])
+    if fmt == "json":
+        report = transition_report(ta)
+        report["source"] = str(out_path)
+        _echo(json.dumps({"gaitc": 1, "reports": [report], "diagnostics": []}, indent=2))
+    else:
+        _echo(f"wrote {out_path}: {a_name} -> {b_name}, ratio {float(found.ratio):.4g}, "
+              f"duration {float(found.duration):.4g} s")
+        _echo(transition_text(ta))
+    return 0
+
+
+# --all: each worker loads the library once and searches the pairs it is given
+_WORKER: dict = {}
+
+
+def _worker_init(paths):
+    from .api import check
+
+    _WORKER["res"] = check(paths)
+
+
+def _worker_pair(args):
+    a_name, b_name, out_path, speed_match, max_cycles, order = args
+    res = _WORKER["res"]
+    try:
+        text, found = generate(res, a_name, b_name, Path(out_path), speed_match=speed_match, max_cycles=max_cycles,
+                               order=order)
+        return a_name, b_name, text, float(found.ratio), float(found.duration), None
+    except NoTransition as e:
+        return a_name, b_name, None, None, None, e.reason + (f" (best near miss: {e.near_miss})" if e.near_miss else "")
+
+
+def run_all(all_dir: str, out, *, speed_match: bool, max_cycles: int, include_dynamic: bool, jobs: int,
+            order: str | None) -> int:
+    import time
+
+    from .api import check
+    from .emit import write_all
+    from .errors import format_text
+
+    t0 = time.perf_counter()
+    res = check([all_dir])
+    if res.errors:
+        for d in res.diagnostics:
+            _echo(format_text(d, res.sources), err=True)
+        return 1
+    out_dir = Path(out) if out is not None else Path(".")
+    names = [n for n in res.reported if n in res.gaits and (include_dynamic or not res.gaits[n].gait.dynamic)]
+    pairs = [(x, y) for x in names for y in names
+             if x != y and res.gaits[x].gait.robot.name == res.gaits[y].gait.robot.name]
+    tasks = [(x, y, str(out_dir / f"{x}_to_{y}.gait"), speed_match, max_cycles, order) for x, y in pairs]
+    workers = jobs or os.cpu_count() or 1
+    if workers > 1 and len(tasks) > 4:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init,
+                                 initargs=([all_dir],)) as ex:
+            results = list(ex.map(_worker_pair, tasks, chunksize=max(1, len(tasks) // (workers * 8))))
+    else:
+        _WORKER["res"] = res
+        results = [_worker_pair(t) for t in tasks]
+    outputs = []
+    rows = []
+    for (a_name, b_name, text, ratio, duration, why), task in zip(results, tasks):
+        if text is not None:
+            outputs.append((Path(task[2]), text.encode("utf-8")))
+            rows.append(f"| {a_name} | {b_name} | {ratio:.4g} | {duration:.4g} | |")
+        else:
+            rows.append(f"| {a_name} | {b_name} | — | — | {why} |")
+    summary = ["# Transitions", "",
+               f"Generated by `gaitc transition --all {all_dir}` ({len(outputs)} of {len(tasks)} ordered pairs; "
+               f"max cycles {max_cycles}, ground-speed matching {'on' if speed_match else 'off'}).", "",
+               "| from | to | recirculation ratio | duration s | why none |", "|---|---|---|---|---|", *rows, ""]
+    outputs.append((out_dir / "SUMMARY.md", "\n".join(summary).encode("utf-8")))
+    write_all(outputs)
+    # every written transition is re-checked by the independent checker
+    written = [str(p) for p, _ in outputs if p.suffix == ".gait"]
+    bad = 0
+    if written:
+        again = check(written)
+        for name, ta in again.transitions.items():
+            if not ta.ok:
+                bad += 1
+                _echo(f"gaitc: generated {name} does not re-check valid", err=True)
+        for d in again.errors:
+            _echo(format_text(d, again.sources), err=True)
+        bad += len(again.errors)
+    _echo("\n".join(summary[4:]))
+    _echo(f"{len(outputs) - 1} transitions written to {out_dir} for {len(tasks)} ordered pairs in "
+          f"{time.perf_counter() - t0:.1f} s ({workers} worker{'s' * (workers > 1)})")
+    return 1 if bad else 0
