@@ -54,7 +54,7 @@ STYLE = {
     "legend.fontsize": 8,
     "figure.titlesize": 11,
     "svg.fonttype": "path",
-    "path.simplify": False,
+    "path.simplify": True,  # drops collinear samples from the SVG; invisible
     "axes.unicode_minus": True,
 }
 
@@ -201,7 +201,7 @@ def window_low(theta: np.ndarray, stance: np.ndarray) -> float:
     return centre - math.pi
 
 
-def gait_leg_path(a, leg: int, joint: int, samples: int = 2000) -> tuple[np.ndarray, np.ndarray]:
+def gait_leg_path(a, leg: int, joint: int, samples: int = 1000) -> tuple[np.ndarray, np.ndarray]:
     """Phase grid on [0, 1] (with the shape's knots) and the continuous joint angle there."""
     g = a.gait
     curve = a.curves[leg][joint]
@@ -462,7 +462,7 @@ def gait_figure(a, parts: Sequence[str] = ("legs", "footfall", "stance")):
     return fig
 
 
-def transition_figure(ta, sampler=None, samples: int = 3000):
+def transition_figure(ta, sampler=None, samples: int = 2000):
     """Paper Figs. 7/9: each leg's trajectory over one source cycle, the transition and one
     target cycle; dotted lines at its start and end; retimed flights darker; stance count."""
     if sampler is None:
@@ -547,7 +547,7 @@ def role_of(artist) -> str | None:
     gid = artist.get_gid()
     if not gid or ":" not in gid:
         return None
-    return gid.rsplit(":", 1)[1].rsplit("-", 1)[0]
+    return gid.split(":", 1)[1].rsplit("-", 1)[0]
 
 
 def tagged(container, role: str) -> list:
@@ -555,12 +555,15 @@ def tagged(container, role: str) -> list:
     return [a for a in container.findobj(lambda a: role_of(a) == role)]
 
 
-def figure_bytes(fig, fmt: str, salt: str = "gaitc") -> bytes:
-    """PNG or SVG bytes with no timestamps or version strings: two renders are identical."""
+def figure_bytes(fig, fmt: str, salt: str = "gaitc", svg_text: bool = False) -> bytes:
+    """PNG or SVG bytes with no timestamps or version strings: two renders are identical.
+
+    SVG text is drawn as glyph paths (looks the same everywhere) unless `svg_text`, which
+    keeps it as <text> (smaller and selectable; used for the HTML page)."""
     if fmt not in FORMATS:
         raise ValueError(f"unknown figure format {fmt!r}")
     buf = io.BytesIO()
-    with _mpl().rc_context({**STYLE, "svg.hashsalt": salt}):
+    with _mpl().rc_context({**STYLE, "svg.hashsalt": salt, "svg.fonttype": "none" if svg_text else "path"}):
         if fmt == "png":
             fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
         else:
