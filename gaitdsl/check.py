@@ -91,7 +91,8 @@ def _one(col: Collector, v: ast.Values, kind: str | None, what: str):
     if vals is None:
         return None
     if len(vals) != 1:
-        col.add("G301", f"{what} takes one value, got {len(vals)}", v.span)
+        col.add("G301", f"{what} takes one value, got {len(vals)}", v.span,
+                f"write a single value, e.g. `{v.nums[0].text}" + (f" {v.unit.name}`" if v.unit else "`"))
         return None
     return vals[0]
 
@@ -137,7 +138,9 @@ class Builder:
                          f"it is declared in {where}: add `import \"…{where.rsplit('/', 1)[-1]}\"`")
             return None
         if d is not None:
-            self.col.add(code, f"{ref.text!r} is a {d.kind}, not a {kind}", ref.span)
+            self.col.add(code, f"{ref.text!r} is a {d.kind}, not a {kind}", ref.span,
+                         _did_you_mean(ref.text, sorted(n for n, x in self.declared.items() if x.kind == kind
+                                                        and x.file in self.p.visible(key)), f"known {kind}s: "))
             return None
         known = sorted(n for n, x in self.declared.items() if x.kind == kind and x.file in self.p.visible(key))
         self.col.add(code, f"unknown {kind} {ref.text!r}", ref.span,
@@ -159,7 +162,10 @@ class Builder:
         for it in d.items:
             if isinstance(it, ast.LegDecl):
                 if it.id.text in ids:
-                    col.add("G210", f"leg {it.id.text!r} is declared twice in robot {d.name.text!r}", it.id.span)
+                    first = ids[it.id.text].span
+                    col.add("G210", f"leg {it.id.text!r} is declared twice in robot {d.name.text!r} "
+                            f"(first at line {first.line})", it.id.span,
+                            "leg ids are compared as written; give each leg its own id")
                     continue
                 ids[it.id.text] = it.id
                 pos = None
@@ -170,29 +176,39 @@ class Builder:
                 legs.append(Leg(id=it.id.text, label=it.label, position=pos))
             elif isinstance(it, ast.JointDecl):
                 if any(j.name == it.name.text for j in joints):
-                    col.add("G210", f"joint {it.name.text!r} is declared twice", it.name.span)
+                    col.add("G210", f"joint {it.name.text!r} is declared twice in robot {d.name.text!r}",
+                            it.name.span, "one `joint` line per joint; it applies to every leg")
                     continue
                 lo = hi = speed = None
                 if it.kind == "limited":
                     lo = _one(col, it.lo, "angle", "joint limit")
                     hi = _one(col, it.hi, "angle", "joint limit")
                     if lo is not None and hi is not None and not lo < hi:
-                        col.add("G314", f"joint limits must be increasing, got ({lo:.6g}, {hi:.6g}) rad", it.span)
+                        col.add("G314", f"joint limits must be increasing, got ({lo:.6g}, {hi:.6g}) rad", it.span,
+                                "write limited(LOW, HIGH) with LOW < HIGH")
                 if it.max_speed is not None:
                     speed = _one(col, it.max_speed, "speed", "max speed")
                     if speed is not None and speed <= 0:
-                        col.add("G314", "max speed must be positive", it.max_speed.span)
+                        col.add("G314", "max speed must be positive", it.max_speed.span,
+                                "omit `max speed` for a joint without a limit")
                 joints.append(Joint(name=it.name.text, kind=it.kind, lower=lo, upper=hi, max_speed=speed))
             elif isinstance(it, ast.ComDecl):
                 if com is not None:
-                    col.add("G306", "com is set twice", it.span)
+                    col.add("G306", "com is set twice", it.span, "remove one of the two `com at` lines")
                 com = self.point(it.at, "com")
             elif isinstance(it, ast.GroupDecl):
                 if it.name.text in groups:
-                    col.add("G210", f"group {it.name.text!r} is declared twice", it.name.span)
+                    col.add("G210", f"group {it.name.text!r} is declared twice in robot {d.name.text!r}",
+                            it.name.span, "list all of the group's legs on one `group` line")
                     continue
                 mask = 0
+                listed: set[str] = set()
                 for leg in it.legs:
+                    if leg.text in listed:
+                        col.add("G210", f"leg {leg.text!r} is listed twice in group {it.name.text!r}", leg.span,
+                                "list each leg once")
+                        continue
+                    listed.add(leg.text)
                     if leg.text not in ids:
                         col.add("G205", f"unknown leg {leg.text!r} in group {it.name.text!r}", leg.span,
                                 _did_you_mean(leg.text, list(ids), "legs: "))
@@ -206,12 +222,13 @@ class Builder:
                 rule_decl = it
             elif isinstance(it, ast.PauseDecl):
                 if pause is not None:
-                    col.add("G306", "`stance pause` is set twice", it.span)
+                    col.add("G306", "`stance pause` is set twice", it.span, "keep one `stance pause` line")
                 pause = it.allowed
         if not legs:
             col.add("G307", f"robot {d.name.text!r} has no legs", d.name.span, "add `leg 1`, `leg 2`, …")
         if len(legs) > MAX_LEGS:
-            col.add("G502", f"robot {d.name.text!r} has {len(legs)} legs; the limit is {MAX_LEGS}", d.name.span)
+            col.add("G502", f"robot {d.name.text!r} has {len(legs)} legs; the limit is {MAX_LEGS}", d.name.span,
+                    "stance sets are bit masks of at most 64 legs")
         rule = R.DEFAULT_RULE
         if rule_decl is not None:
             rule = self.rule(rule_decl.rule, groups, missing_at, len(legs)) or R.DEFAULT_RULE
@@ -239,9 +256,18 @@ class Builder:
             return R.Not(inner) if inner is not None else None
         if isinstance(node, (ast.And, ast.Or)):
             cls = R.AllOf if isinstance(node, ast.And) else R.AnyOf
+            # `a and b and c …` is one level however long (as in the parser): flatten the
+            # chain iteratively so neither the depth limit nor the stack is spent on it.
+            parts, stack = [], [node]
+            while stack:
+                x = stack.pop()
+                if type(x) is type(node):
+                    stack.extend((x.right, x.left))
+                else:
+                    parts.append(x)
             items = []
             ok = True
-            for part in (node.left, node.right):
+            for part in parts:
                 r = self.rule(part, groups, missing_at, n_legs, depth + 1)
                 if r is None:
                     ok = False
@@ -253,7 +279,13 @@ class Builder:
         assert isinstance(node, ast.Compare)
         if node.quantity == "stance":
             if node.unit is not None:
-                col.add("G304", "a stance count takes no unit", node.unit.span)
+                col.add("G304", "a stance count takes no unit", node.unit.span,
+                        f"write `stance {node.op} {node.value.text}`")
+                return None
+            v = node.value.value
+            if v.denominator != 1 or v < 0:
+                col.add("G315", f"a stance count is a whole number of legs, not {node.value.text}",
+                        node.value.span, "compare with a whole number ≥ 0, e.g. `stance >= 3`")
                 return None
             gmask = None
             if node.group is not None:
@@ -280,7 +312,8 @@ class Builder:
         if isinstance(expr, ast.ShapeRef):
             name = expr.name.text
             if name in seen:
-                col.add("G207", f"shape {name!r} is defined in terms of itself", expr.name.span)
+                col.add("G207", f"shape {name!r} is defined in terms of itself", expr.name.span,
+                        "a named shape must end in buehler(…) or keyframes …")
                 return None
             if name in self.out.shapes:
                 return self.out.shapes[name]
@@ -298,7 +331,7 @@ class Builder:
                     ok = False
                     continue
                 if a.name.text in vals:
-                    col.add("G306", f"buehler() {a.name.text} is given twice", a.span)
+                    col.add("G306", f"buehler() {a.name.text} is given twice", a.span, "remove one of the two")
                     ok = False
                     continue
                 v = _one(col, ast.Values((a.value,), a.unit, a.span), "angle", f"buehler {a.name.text}")
@@ -331,7 +364,8 @@ class Builder:
                 continue
             if k.part in last and U <= last[k.part]:
                 col.add("G309", f"{k.part} keyframes must be in increasing order; {k.at.text} follows "
-                        f"{float(last[k.part]):g}", k.at.span)
+                        f"{float(last[k.part]):g}", k.at.span,
+                        f"list the {k.part} keyframes by increasing position, each position once")
                 ok = False
                 continue
             last[k.part] = U
@@ -386,7 +420,8 @@ class Builder:
                 if v is None:
                     continue
                 if v <= 0:
-                    col.add("G313", f"{s.key} must be positive", s.value.span)
+                    col.add("G313", f"{s.key} must be positive", s.value.span,
+                            "write e.g. `period 0.5 s` or `frequency 2 Hz`")
                     continue
                 period = v if s.key == "period" else 1 / v
             elif s.key in ("offset", "duty", "stride"):
@@ -402,7 +437,8 @@ class Builder:
                         continue
                 if leg_index is not None:
                     if len(vals) != 1:
-                        col.add("G301", f"leg {s.leg.text} {s.key} takes one value, got {len(vals)}", s.value.span)
+                        col.add("G301", f"leg {s.leg.text} {s.key} takes one value, got {len(vals)}", s.value.span,
+                                f"`leg ID {s.key} X` sets one leg; give all legs at once with `{s.key} X1 X2 …`")
                         continue
                     per_leg[s.key][leg_index] = vals[0]
                 else:
@@ -488,9 +524,12 @@ class Builder:
         ends = {}
         for label, items in (("from", d.source), ("to", d.target), ("target period", d.target_period), ("end", d.end)):
             if not items:
-                col.add("G411", f"transition {d.name.text!r} has no `{label}` line", d.name.span)
+                col.add("G411", f"transition {d.name.text!r} has no `{label}` line", d.name.span,
+                        {"from": "add `from GAIT at PHASE`", "to": "add `to GAIT at PHASE`",
+                         "target period": "add `target period T s` (the period the target gait runs at)",
+                         "end": "add `end T s` (at or after the last switch)"}[label])
             for extra in items[1:]:
-                col.add("G306", f"`{label}` is set twice", extra[-1])
+                col.add("G306", f"`{label}` is set twice", extra[-1], "remove one of the two lines")
             ends[label] = items[0] if items else None
         gaits = {}
         for label in ("from", "to"):
@@ -499,14 +538,16 @@ class Builder:
                 continue
             g = self.gait_ref(item[0], key)
             if g is not None and g.robot.name != robot.name:
-                col.add("G408", f"gait {g.name!r} is on robot {g.robot.name!r}, not {robot.name!r}", item[0].span)
+                col.add("G408", f"gait {g.name!r} is on robot {g.robot.name!r}, not {robot.name!r}", item[0].span,
+                        "a transition joins two gaits of the same robot")
                 g = None
             gaits[label] = g
         tper = end = None
         if ends["target period"] is not None:
             tper = _one(col, ends["target period"][0], "time", "target period")
             if tper is not None and tper <= 0:
-                col.add("G313", "target period must be positive", ends["target period"][0].span)
+                col.add("G313", "target period must be positive", ends["target period"][0].span,
+                        "write e.g. `target period 0.8 s`")
         if ends["end"] is not None:
             end = _one(col, ends["end"][0], "time", "end")
         ids = robot.leg_ids
@@ -530,14 +571,16 @@ class Builder:
                 continue
             if t2 < t1:
                 col.add("G410", f"leg {s.leg.text} ends its {s.kind} at {float(t2):g} s, before it starts "
-                        f"({float(t1):g} s)", s.span)
+                        f"({float(t1):g} s)", s.span, "write `leg ID flight LIFTOFF -> TOUCHDOWN` with LIFTOFF ≤ TOUCHDOWN")
                 continue
             if t1 < 0:
-                col.add("G401", f"leg {s.leg.text} switches at {float(t1):g} s, before the transition begins", s.span)
+                col.add("G401", f"leg {s.leg.text} switches at {float(t1):g} s, before the transition begins", s.span,
+                        "switch times count from the start of the transition (t = 0)")
                 continue
             switches[i] = LegSwitch(leg=i, kind=s.kind, start=t1, end=t2, span=s.span)
-        missing = [ids[i] for i in range(len(ids)) if i not in switches]
-        if missing and not any(x.leg.text in missing for x in d.switches):
+        written = {x.leg.text for x in d.switches}
+        missing = [leg for leg in ids if leg not in written]  # legs with no switch line at all
+        if missing:
             col.add("G403", f"leg(s) {', '.join(missing)} never switch", d.name.span,
                     "add `leg ID flight T1 -> T2` (or `pause`) for every leg")
         rule, rule_span = robot.rule, robot.rule_span
