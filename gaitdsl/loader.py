@@ -131,6 +131,8 @@ def load(paths: list[str]) -> Program:
 
 
 def _read(path: Path, display: str, where: Span | None, col: Collector) -> str | None:
+    # A file named on the command line has no import to point at: point at the file itself.
+    where = where or Span(display, 1, 1, 1, 1)
     try:
         size = path.stat().st_size
         if size > MAX_FILE_BYTES:
@@ -139,10 +141,12 @@ def _read(path: Path, display: str, where: Span | None, col: Collector) -> str |
             return None
         data = path.read_bytes()
     except IsADirectoryError:
-        col.add("G106", f"{display} is a folder, not a .gait file", where)
+        col.add("G106", f"{display} is a folder, not a .gait file", where,
+                "import one file of the folder, e.g. `import \"" + display.rstrip("/").rsplit("/", 1)[-1]
+                + "/NAME.gait\"`")
         return None
     except OSError as e:
-        col.add("G106", f"cannot read {display}: {e.strerror}", where)
+        col.add("G106", f"cannot read {display}: {e.strerror}", where, "check the file's permissions")
         return None
     try:
         return data.decode("utf-8")
@@ -160,7 +164,8 @@ def _load_file(prog: Program, path: Path, display: str, stack: list[str], where:
     if key in prog.files:
         return key
     if len(stack) >= MAX_IMPORT_DEPTH:
-        prog.diagnostics.add("G503", f"imports nested deeper than {MAX_IMPORT_DEPTH} files", where)
+        prog.diagnostics.add("G503", f"imports nested deeper than {MAX_IMPORT_DEPTH} files", where,
+                             "import the files you need directly instead of through a long chain")
         return None
     text = _read(path, display, where, prog.diagnostics)
     if text is None:
