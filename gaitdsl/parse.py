@@ -436,6 +436,8 @@ def _hint(expected: set[str], got: str | None) -> str | None:
         return "units are: " + ", ".join(UNITS)
     if got is not None and got in KEYWORDS and ("NAME" in expected or "LEG_INT" in expected):
         return f"`{got}` is a keyword and cannot be used as a name"
+    if expected and expected <= {"NUM", "SLASH", "MINUS"} and "NUM" in expected:
+        return "a number goes here: 0.63, -0.15, 1e-3 or a fraction 2/3"
     if "PERIOD" in expected and "DUTY" in expected:
         return ("a gait block holds: period, frequency, stride, offset, duty, shape J = …, "
                 "leg ID …, valid when …")
@@ -471,9 +473,13 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
         return diag("G101", f"unexpected character {ch!r}", span,
                     _hint(allowed, ch) or "see the language reference in docs/language.md")
     if isinstance(e, UnexpectedEOF) or (isinstance(e, UnexpectedToken) and e.token.type == "$END"):
-        lines = text.splitlines() or [""]
-        last = len(lines)
-        span = Span(file, last, len(lines[-1]) + 1, last, len(lines[-1]) + 2)
+        # point just past the last token (not past trailing comments and blank lines)
+        end = 0
+        for m in re.finditer(r'"([^"\\\n]|\\.)*"|#[^\n]*|\S', text):
+            if not m.group(0).startswith("#"):
+                end = m.end()
+        line, col = _position(text, end)
+        span = Span(file, line, col, line, col + 1)
         exp = _describe_expected(getattr(e, "expected", None) or ())
         opened = _unclosed_brace(text)
         hint = (f"the `{{` at line {opened[0]}, column {opened[1]} is never closed: add `}}`" if opened
