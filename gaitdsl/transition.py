@@ -24,6 +24,7 @@ The search, for gaits A and B on one robot:
 
 from __future__ import annotations
 
+import bisect
 import math
 import os
 from dataclasses import dataclass, field
@@ -41,7 +42,8 @@ from .timeline import FLIGHT_SPEED_SAMPLES, gait_angles, stance_pieces_in_time
 DEFAULT_MAX_CYCLES = 3
 MAX_MAX_CYCLES = 8
 GRID = 24  # uniform shifts added to the event-coincidence candidates
-MAX_COMBINATIONS = 400_000  # per shift; beyond this legs are searched greedily
+MAX_COMBINATIONS = 400_000  # per shift and threshold; beyond this the enumeration is truncated
+LUT_LEGS = 16  # up to this many legs, validity of every stance set is tabulated once
 
 
 class NoTransition(Exception):
@@ -119,27 +121,121 @@ def _min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) -> list[
     return out
 
 
+def _lcm(a: int, b: int) -> int:
+    return a * b // math.gcd(a, b)
+
+
+def _held_phase(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str]) -> Fraction | None:
+    """Local phase u in B's stance [0, δ) where every joint holds `angles` (mod 2π for rotary)."""
+    B = aB.gait
+    delta = float(B.duties[leg])
+    if delta <= 0 or not aB.curves:
+        return None
+    u = np.linspace(0.0, delta, 2049)[:-1]
+    th, _ = aB.curves[leg][0].evaluate(u)
+    target = angles[0]
+    if kinds[0] == "rotary":
+        diff = np.mod(th - target + math.pi, 2 * math.pi) - math.pi
+    else:
+        diff = th - target
+    hits = np.nonzero(diff == 0)[0]
+    if len(hits):
+        u_star = float(u[hits[0]])
+    else:
+        flips = np.nonzero((np.sign(diff[:-1]) != np.sign(diff[1:])) & (np.abs(diff[:-1]) < 1.0))[0]
+        if not len(flips):
+            return None
+        a = flips[0]
+        u_star = float(u[a] - diff[a] * (u[a + 1] - u[a]) / (diff[a + 1] - diff[a]))
+    for j in range(1, len(angles)):
+        thj, _ = aB.curves[leg][j].evaluate(np.array([u_star]))
+        d = thj[0] - angles[j]
+        if kinds[j] == "rotary":
+            d = (d + math.pi) % (2 * math.pi) - math.pi
+        if abs(d) > 1e-3:
+            return None
+    return Fraction(u_star).limit_denominator(10**7)
+
+
 class _Problem:
-    """Everything about (A, B) that does not depend on the shift."""
+    """Everything about (A, B) that does not depend on the shift, in integer ticks of 1/Q s."""
 
     def __init__(self, aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction, max_cycles: int,
                  allow_pause: bool, order: list[list[int]] | None, rule: Rule):
         self.aA, self.aB = aA, aB
-        self.A, self.B = aA.gait, aB.gait
-        self.robot: Robot = self.A.robot
-        self.n = len(self.robot.legs)
-        self.TA, self.TB = self.A.period, TB
-        self.K = max_cycles
-        self.allow_pause = allow_pause and self.robot.stance_pause_allowed and bool(self.robot.joints) \
-            and bool(aA.curves) and bool(aB.curves)
+        self.A, self.B = A, B = aA.gait, aB.gait
+        self.robot: Robot = A.robot
+        n = self.n = len(self.robot.legs)
+        self.TA, self.TB = TA, TB = A.period, TB
+        self.K = K = max_cycles
+        joints = self.robot.joints
+        self.allow_pause = (allow_pause and self.robot.stance_pause_allowed and bool(joints)
+                            and bool(aA.curves) and bool(aB.curves))
         self.order = order
         self.rule = rule
         self.monotone = is_monotone(rule)
         self.ev = Evaluator(rule, self.robot.positions, self.robot.com)
-        self.min_flight = [Fraction(x).limit_denominator(10**9) for x in _min_flight_times(aA, aB, TB)]
-        self.nominal_b = [(1 - d) * TB for d in self.B.duties]
-        self.lift_phase = [(o + d) % 1 for o, d in zip(self.A.offsets, self.A.duties)]
         self.valid_cache: dict[int, bool] = {}
+        self.lut = (np.array([self.ev.holds(m) for m in range(1 << n)], dtype=bool)
+                    if n <= LUT_LEGS else None)
+        lift_phase = [(o + d) % 1 for o, d in zip(A.offsets, A.duties)]
+        # pauses: hold A's angle at a liftoff or a touchdown until B's stance reaches it
+        self.pause_u: list[list[tuple[Fraction, Fraction]]] = [[] for _ in range(n)]  # (A phase of start, B u*)
+        if self.allow_pause:
+            kinds = [j.kind for j in joints]
+            for i in range(n):
+                for start_phase in (lift_phase[i],):
+                    t = np.array([float(start_phase * TA)])
+                    angles = [gait_angles(aA, i, j, Fraction(0), TA, t)[0][0] for j in range(len(joints))]
+                    u_star = _held_phase(aB, i, angles, kinds)
+                    if u_star is not None:
+                        self.pause_u[i].append((start_phase, u_star))
+        dens = [TA.denominator, TB.denominator, (TB / (GRID * 2000)).denominator]
+        for i in range(n):
+            for x in (A.offsets[i] * TA, A.duties[i] * TA, B.offsets[i] * TB, B.duties[i] * TB):
+                dens.append(x.denominator)
+            for _, u in self.pause_u[i]:
+                dens.append((u * TB).denominator)
+        Q = 1
+        for d in dens:
+            Q = _lcm(Q, d)
+        self.Q = Q
+        tick = lambda x: int(x * Q)  # exact: Q clears every denominator above
+        self.tA, self.tB = tick(TA), tick(TB)
+        self.horizon = tick((K + 2) * TA) + 2 * self.tB
+        self.min_flight = [math.ceil(Fraction(x).limit_denominator(10**9) * Q)
+                           for x in _min_flight_times(aA, aB, TB)]
+        self.nominal_b = [tick((1 - d) * TB) for d in B.duties]
+        self.liftoffs = [[] if A.duties[i] >= 1 else [tick((lift_phase[i] + k) * TA) for k in range(K)]
+                         for i in range(n)]
+        span_lo, span_hi = -2 * self.tB, self.horizon + 2 * self.tB
+        self.a_pieces = [self._pieces(A.offsets[i], A.duties[i], self.tA, 0, self.horizon) for i in range(n)]
+        self.b_pieces0 = [self._pieces(B.offsets[i], B.duties[i], self.tB, span_lo, span_hi) for i in range(n)]
+        self.b_touch0 = [[tick((B.offsets[i] % 1 + k) * TB) for k in range(-2, (span_hi // max(self.tB, 1)) + 3)]
+                         for i in range(n)]
+        self.pause_starts = [[(tick(ph * TA) + k * self.tA, tick(u * TB)) for ph, u in self.pause_u[i]
+                              for k in range(K)] for i in range(n)]
+        self.a_events = sorted({x for pcs in self.a_pieces for piece in pcs for x in piece})
+
+    def _pieces(self, offset: Fraction, duty: Fraction, period: int, lo: int, hi: int) -> list[tuple[int, int]]:
+        if duty <= 0:
+            return []
+        if duty >= 1:
+            return [(lo, hi)]
+        Q = self.Q
+        td0 = int((offset % 1) * period)  # offset*period in ticks is exact (Q clears it)
+        length = int(duty * period)
+        out = []
+        k = (lo - td0) // period - 1
+        while True:
+            td = td0 + k * period
+            if td >= hi:
+                break
+            a, b = max(td, lo), min(td + length, hi)
+            if a < b:
+                out.append((a, b))
+            k += 1
+        return out
 
     def valid(self, mask: int) -> bool:
         v = self.valid_cache.get(mask)
@@ -147,187 +243,113 @@ class _Problem:
             v = self.valid_cache[mask] = self.ev.holds(mask)
         return v
 
-    def liftoffs(self, leg: int) -> list[Fraction]:
-        if self.A.duties[leg] >= 1:
-            return []
-        return [(self.lift_phase[leg] + k) * self.TA for k in range(self.K)]
-
-    def ratio(self, leg: int, flight: Fraction) -> Fraction:
+    def ratio(self, leg: int, flight: int) -> Fraction:
         nominal = self.nominal_b[leg]
         if nominal <= 0:
             return Fraction(1)
-        return min(Fraction(1), flight / nominal)
+        return min(Fraction(1), Fraction(flight, nominal))
 
-    def shifts(self) -> list[Fraction]:
-        """Candidate shifts of B in [0, T_B'), deterministic and sorted."""
-        A, B, TA, TB = self.A, self.B, self.TA, self.TB
-        horizon = (self.K + 2) * TA
-        a_events = set()
-        for i in range(self.n):
-            for k in range(self.K + 3):
-                a_events.add((A.offsets[i] + k) * TA)
-                a_events.add((A.offsets[i] + A.duties[i] + k) * TA)
-        a_events = {t for t in a_events if t <= horizon}
+    def shifts(self) -> list[int]:
+        """Candidate shifts of B in [0, T_B') ticks, deterministic and sorted."""
+        tB = self.tB
         betas = set()
         for i in range(self.n):
-            betas.add(B.offsets[i] % 1)
-            betas.add((B.offsets[i] + B.duties[i]) % 1)
-        cands = {(t - b * TB) % TB for t in a_events for b in betas}
-        cands |= {TB * k / GRID for k in range(GRID)}
+            betas.add(int((self.B.offsets[i] % 1) * self.TB * self.Q))
+            betas.add(int(((self.B.offsets[i] + self.B.duties[i]) % 1) * self.TB * self.Q))
+        cands = {(t - b) % tB for t in self.a_events for b in betas}
+        cands |= {tB * k // GRID for k in range(GRID)}
         ordered = sorted(cands)
         out = set(ordered)
-        for x, y in zip(ordered, ordered[1:] + [ordered[0] + TB]):
-            gap = y - x
-            eps = min(gap / 2, TB / 1000)
-            out.add((y - eps) % TB)
+        for x, y in zip(ordered, ordered[1:] + [ordered[0] + tB]):
+            eps = min((y - x) // 2, tB // 1000)
+            if eps > 0:
+                out.add((y - eps) % tB)
         return sorted(out)
 
 
-def _b_touchdowns(p: _Problem, leg: int, shift: Fraction, after: Fraction, upto: Fraction) -> list[Fraction]:
-    rho = p.B.offsets[leg]
-    k = math.floor((after - shift) / p.TB - rho)
-    out = []
-    while True:
-        t = (rho + k) * p.TB + shift
-        if t > upto:
-            break
-        if t > after:
-            out.append(t)
-        k += 1
-    return out
-
-
-def _pause_end(p: _Problem, leg: int, shift: Fraction, t1: Fraction) -> Fraction | None:
-    """First instant after t1 at which B's stance holds the angle A has at t1 (all joints)."""
-    A, B = p.A, p.B
-    th = [gait_angles(p.aA, leg, j, Fraction(0), p.TA, np.array([float(t1)]))[0][0]
-          for j in range(len(p.robot.joints))]
-    b0 = -shift / p.TB
-    rho, delta = B.offsets[leg], B.duties[leg]
-    if delta <= 0:
-        return None
-    k = math.floor((t1 - shift) / p.TB - rho)
-    for _ in range(p.K + 2):
-        td = (rho + k) * p.TB + shift
-        lift = td + delta * p.TB
-        k += 1
-        if lift <= t1:
-            continue
-        lo = max(td, t1)
-        # the first joint decides the instant (stance angles are monotone in time)
-        times = np.linspace(float(lo), float(lift), 512, endpoint=False)
-        tb, _ = gait_angles(p.aB, leg, 0, b0, p.TB, times)
-        if p.robot.joints[0].kind == "rotary":
-            tb = tb + 2 * math.pi * np.round((th[0] - tb) / (2 * math.pi))
-        diff = tb - th[0]
-        idx = np.nonzero(np.diff(np.sign(diff)) != 0)[0]
-        hit = None
-        if np.any(diff == 0):
-            hit = times[int(np.argmax(diff == 0))]
-        elif len(idx):
-            a, b = idx[0], idx[0] + 1
-            hit = times[a] - diff[a] * (times[b] - times[a]) / (diff[b] - diff[a])
-        if hit is None:
-            continue
-        t2 = Fraction(hit).limit_denominator(10**6)
-        if not (lo <= t2 < lift):
-            continue
-        ok = True
-        for j in range(1, len(p.robot.joints)):
-            tbj, vbj = gait_angles(p.aB, leg, j, b0, p.TB, np.array([float(t2)]))
-            if abs(tbj[0] - th[j]) > 1e-3 and p.robot.joints[j].kind == "limited":
-                ok = False
-        return t2 if ok else None
-    return None
-
-
-def _options(p: _Problem, shift: Fraction) -> list[list[Option]]:
-    """Every leg's options for this shift (flights first, then pauses)."""
-    horizon = (p.K + 1) * p.TA + 2 * p.TB
+def _options(p: _Problem, shift: int) -> list[list[Option]]:
+    """Every leg's options for this shift, in ticks (flights, then pauses)."""
     out = []
     for i in range(p.n):
         opts = []
-        for t1 in p.liftoffs(i):
-            need = max(p.min_flight[i], Fraction(0))
-            for t2 in _b_touchdowns(p, i, shift, t1, t1 + p.nominal_b[i] + p.TB + horizon):
-                if t2 - t1 < need or t2 <= t1:
-                    continue
+        touch = p.b_touch0[i]
+        for t1 in p.liftoffs[i]:
+            need = max(p.min_flight[i], 1)
+            k = bisect.bisect_left(touch, t1 + need - shift)
+            while k < len(touch):
+                t2 = touch[k] + shift
                 r = p.ratio(i, t2 - t1)
                 opts.append(Option("flight", t1, t2, r))
                 if r >= 1:
                     break
-        if p.allow_pause:
-            starts = set(p.liftoffs(i)) | {t - p.A.duties[i] * p.TA for t in p.liftoffs(i)}
-            for t1 in sorted(starts):
-                if t1 < 0:
-                    continue
-                t2 = _pause_end(p, i, shift, t1)
-                if t2 is not None:
-                    opts.append(Option("pause", t1, t2, Fraction(1)))
+                k += 1
+        for t1, u in p.pause_starts[i]:
+            k = bisect.bisect_left(touch, t1 - u - shift + 1)  # first B stance with td + u > t1
+            if k < len(touch):
+                opts.append(Option("pause", t1, touch[k] + shift + u, Fraction(1)))
         out.append(opts)
     return out
 
 
-def _evaluate_shift(p: _Problem, shift: Fraction, best: tuple | None):
-    """Best (ratio, -duration, ...) combination at this shift, or None."""
+def _evaluate_shift(p: _Problem, shift: int, best: tuple | None):
+    """Best (ratio, -duration, shift, options, start) at this shift, and a near miss."""
     opts = _options(p, shift)
     if any(not o for o in opts):
         return None, None
     ub = min(max(o.ratio for o in leg) for leg in opts)
-    if best is not None and ub < best[0]:
-        return None, None
+    if best is not None:
+        if ub < best[0]:
+            return None, None
+        first = min(o.start for leg in opts for o in leg)
+        lb = max(min(o.end for o in leg) for leg in opts) - first
+        if ub == best[0] and -lb < best[1]:
+            return None, None
     end = max(o.end for leg in opts for o in leg)
-    b0 = -shift / p.TB
-    events = {Fraction(0), end}
-    a_pieces = []
+    events = {0, end}
+    events.update(x for x in p.a_events if x <= end)
     b_pieces = []
     for i in range(p.n):
-        ap = stance_pieces_in_time(p.A, i, Fraction(0), p.TA, Fraction(0), end)
-        bp = stance_pieces_in_time(p.B, i, b0, p.TB, Fraction(0), end)
-        a_pieces.append(ap)
+        bp = [(a + shift, b + shift) for a, b in p.b_pieces0[i] if b + shift > 0 and a + shift < end]
+        bp = [(max(a, 0), min(b, end)) for a, b in bp]
         b_pieces.append(bp)
-        for a, b in ap + bp:
+        for a, b in bp:
             events.add(a)
             events.add(b)
     for leg in opts:
         for o in leg:
             events.add(o.start)
             events.add(o.end)
-    grid = sorted(e for e in events if e <= end)
-    starts = grid[:-1]
-    E = len(starts)
+    grid = sorted(events)
+    E = len(grid) - 1
     index = {t: k for k, t in enumerate(grid)}
 
     def indicator(pieces):
         v = np.zeros(E, dtype=bool)
         for a, b in pieces:
-            v[index[a]:index[b]] = True
+            if a < end:
+                v[index[a]:index[min(b, end)]] = True
         return v
 
-    vecs = []  # per leg: [options, E] bool
+    vecs = []
     for i in range(p.n):
-        A_ind, B_ind = indicator(a_pieces[i]), indicator(b_pieces[i])
-        rows = []
-        for o in opts[i]:
+        A_ind, B_ind = indicator(p.a_pieces[i]), indicator(b_pieces[i])
+        rows = np.empty((len(opts[i]), E), dtype=bool)
+        for r, o in enumerate(opts[i]):
             k1, k2 = index[o.start], index[o.end]
-            row = np.zeros(E, dtype=bool)
-            row[:k1] = A_ind[:k1]
-            if o.kind == "pause":
-                row[k1:k2] = True
-            row[k2:] = B_ind[k2:]
-            rows.append(row)
-        vecs.append(np.array(rows))
+            rows[r, :k1] = A_ind[:k1]
+            rows[r, k1:k2] = o.kind == "pause"
+            rows[r, k2:] = B_ind[k2:]
+        vecs.append(rows)
     weights = [np.uint64(1) << np.uint64(i) for i in range(p.n)]
+    full = (1 << p.n) - 1
 
     def feasible(threshold: Fraction):
-        """Valid combinations with every leg's ratio >= threshold: (choice array, masks) or None."""
         allowed = []
         for i in range(p.n):
             idx = [k for k, o in enumerate(opts[i]) if o.ratio >= threshold]
             if p.monotone:
-                # for each liftoff keep only the earliest qualifying touchdown (it dominates)
                 seen, keep = set(), []
-                for k in idx:
+                for k in idx:  # per liftoff, the earliest qualifying touchdown dominates
                     key = (opts[i][k].kind, opts[i][k].start)
                     if key not in seen:
                         seen.add(key)
@@ -336,30 +358,25 @@ def _evaluate_shift(p: _Problem, shift: Fraction, best: tuple | None):
             if not idx:
                 return None
             allowed.append(idx)
-        total = 1
-        for a in allowed:
-            total *= len(a)
-        if total > MAX_COMBINATIONS:
-            return None
         masks = np.zeros((1, E), dtype=np.uint64)
         choice = np.zeros((1, 0), dtype=np.int64)
         for i in range(p.n):
-            leg_masks = vecs[i][allowed[i]].astype(np.uint64) * weights[i]  # [opts, E]
+            leg_masks = vecs[i][allowed[i]].astype(np.uint64) * weights[i]
             masks = (masks[:, None, :] | leg_masks[None, :, :]).reshape(-1, E)
             choice = np.concatenate([np.repeat(choice, len(allowed[i]), axis=0),
                                      np.tile(np.array(allowed[i])[:, None], (choice.shape[0], 1))], axis=1)
             if p.monotone and i < p.n - 1:
-                rest = np.uint64(((1 << p.n) - 1) ^ ((1 << (i + 1)) - 1))
+                rest = np.uint64(full ^ ((1 << (i + 1)) - 1))
                 ok = _valid_rows(p, masks | rest)
                 masks, choice = masks[ok], choice[ok]
                 if len(masks) == 0:
                     return None
+            if len(masks) > MAX_COMBINATIONS:
+                masks, choice = masks[:MAX_COMBINATIONS], choice[:MAX_COMBINATIONS]
         ok = _valid_rows(p, masks)
         if p.order:
             ok &= _order_ok(p, opts, choice)
-        if not ok.any():
-            return None
-        return choice[ok]
+        return choice[ok] if ok.any() else None
 
     ratios = sorted({o.ratio for leg in opts for o in leg if o.ratio <= ub}, reverse=True)
     if best is not None:
@@ -368,17 +385,18 @@ def _evaluate_shift(p: _Problem, shift: Fraction, best: tuple | None):
         return None, None
     found = None
     if p.monotone:
-        lo, hi = 0, len(ratios) - 1  # ratios descending: find the first feasible index
-        if feasible(ratios[hi]) is None:
-            return None, _near_miss(p, opts, vecs, E, grid, shift)
+        lo, hi = 0, len(ratios) - 1
+        last = feasible(ratios[hi])
+        if last is None:
+            return None, _near_miss(p, opts, b_pieces, end)
         while lo < hi:
             mid = (lo + hi) // 2
-            if feasible(ratios[mid]) is not None:
-                hi = mid
+            c = feasible(ratios[mid])
+            if c is not None:
+                hi, last = mid, c
             else:
                 lo = mid + 1
-        r = ratios[lo]
-        found = (r, feasible(r))
+        found = (ratios[lo], last if lo == hi and last is not None else feasible(ratios[lo]))
     else:
         for r in ratios:
             c = feasible(r)
@@ -386,59 +404,69 @@ def _evaluate_shift(p: _Problem, shift: Fraction, best: tuple | None):
                 found = (r, c)
                 break
         if found is None:
-            return None, _near_miss(p, opts, vecs, E, grid, shift)
-    r, choices = found
-    best_combo = None
-    for row in choices:
-        sel = [opts[i][int(k)] for i, k in enumerate(row)]
-        ratio = min(o.ratio for o in sel)
-        start = min(o.start for o in sel)
-        duration = max(o.end for o in sel) - start
-        key = (ratio, -duration, tuple(-int(k) for k in row))
-        if best_combo is None or key > best_combo[0]:
-            best_combo = (key, sel, start, duration)
-    (ratio, neg_duration, _), sel, start, duration = best_combo
-    return (ratio, -duration, shift, sel, start), None
+            return None, _near_miss(p, opts, b_pieces, end)
+    _, choices = found
+    # lexicographic best: highest min ratio, then shortest duration, then fewest pauses
+    rank = {r: k for k, r in enumerate(sorted({o.ratio for leg in opts for o in leg}))}
+    cols_rank, cols_start, cols_end, cols_pause = [], [], [], []
+    for i in range(p.n):
+        col = choices[:, i]
+        cols_rank.append(np.array([rank[o.ratio] for o in opts[i]])[col])
+        cols_start.append(np.array([o.start for o in opts[i]], dtype=object)[col])
+        cols_end.append(np.array([o.end for o in opts[i]], dtype=object)[col])
+        cols_pause.append(np.array([o.kind == "pause" for o in opts[i]])[col])
+    min_rank = np.min(np.stack(cols_rank), axis=0)
+    start = np.min(np.stack(cols_start), axis=0)
+    duration = np.max(np.stack(cols_end), axis=0) - start
+    pauses = np.sum(np.stack(cols_pause), axis=0)
+    top = min_rank == min_rank.max()
+    cand = np.nonzero(top)[0]
+    dur = duration[cand]
+    if max(abs(int(x)) for x in (dur.max(), dur.min())) < 2 ** 62:
+        row = cand[np.lexsort((pauses[cand], dur.astype(np.int64)))[0]]  # stable: ties keep row order
+    else:
+        row = min(cand, key=lambda r: (duration[r], pauses[r], r))
+    sel = [opts[i][int(k)] for i, k in enumerate(choices[row])]
+    ratio = min(o.ratio for o in sel)
+    first = min(o.start for o in sel)
+    return (ratio, -(max(o.end for o in sel) - first), shift, sel, first), None
 
 
 def _valid_rows(p: _Problem, masks: np.ndarray) -> np.ndarray:
+    if p.lut is not None:
+        return p.lut[masks.astype(np.int64)].all(axis=1)
     uniq, inv = np.unique(masks, return_inverse=True)
     ok = np.array([p.valid(int(m)) for m in uniq], dtype=bool)
     return ok[inv.reshape(masks.shape)].all(axis=1)
 
 
 def _order_ok(p: _Problem, opts, choice: np.ndarray) -> np.ndarray:
-    starts = np.array([[float(opts[i][int(k)].start) for i, k in enumerate(row)] for row in choice])
+    starts = np.array([[opts[i][int(k)].start for i, k in enumerate(row)] for row in choice], dtype=float)
     ok = np.ones(len(choice), dtype=bool)
     for g1, g2 in zip(p.order, p.order[1:]):
         ok &= starts[:, g1].max(axis=1) <= starts[:, g2].min(axis=1)
     return ok
 
 
-def _near_miss(p: _Problem, opts, vecs, E, grid, shift):
-    """The least-bad combination at this shift (earliest touchdowns), described."""
-    sel = []
-    for i in range(p.n):
-        flights = [o for o in opts[i]]
-        sel.append(min(flights, key=lambda o: (o.end - o.start, o.start)))
+def _near_miss(p: _Problem, opts, b_pieces, end):
+    """The least-bad combination at this shift (each leg's shortest option), described."""
+    sel = [min(leg, key=lambda o: (o.end - o.start, o.start)) for leg in opts]
     pieces = []
-    b0 = -shift / p.TB
-    end = max(o.end for o in sel)
     for i, o in enumerate(sel):
-        pc = stance_pieces_in_time(p.A, i, Fraction(0), p.TA, Fraction(0), o.start)
+        pc = [(a, min(b, o.start)) for a, b in p.a_pieces[i] if a < o.start]
         if o.kind == "pause":
             pc.append((o.start, o.end))
-        pc += stance_pieces_in_time(p.B, i, b0, p.TB, o.end, end)
+        pc += [(max(a, o.end), b) for a, b in b_pieces[i] if b > o.end]
         pieces.append(sorted(pc))
-    ivs = sweep(pieces, Fraction(0), end)
+    ivs = sweep(pieces, 0, end)
     bad = [iv for iv in ivs if not p.valid(iv.mask)]
     if not bad:
         return None
-    bad_time = sum((iv.end - iv.start for iv in bad), Fraction(0))
+    bad_time = sum(iv.end - iv.start for iv in bad)
     iv = bad[0]
     legs = [p.robot.legs[i].id for i in range(p.n) if iv.mask >> i & 1]
     up = [p.robot.legs[i].id for i in range(p.n) if not iv.mask >> i & 1]
-    return (bad_time, f"{p.ev.explain(iv.mask)} for {float(iv.end - iv.start):.4g} s "
+    return (bad_time, f"{p.ev.explain(iv.mask)} for {(iv.end - iv.start) / p.Q:.4g} s "
             f"(legs {', '.join(legs) or 'none'} down; {', '.join(up)} recirculating)")
 
 
@@ -461,9 +489,9 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
                                f"({p.ev.explain(bad[0].mask)}), so no transition {'out of' if g is A else 'into'} "
                                "it stays valid")
     for i in range(p.n):
-        if not p.liftoffs(i) and not p.allow_pause:
-            raise NoTransition(f"leg {A.robot.legs[i].id} never lifts off in {A.name!r} (duty 1) and the robot "
-                               "forbids stance pauses")
+        if not p.liftoffs[i] and not p.pause_starts[i]:
+            raise NoTransition(f"leg {A.robot.legs[i].id} never lifts off in {A.name!r} (duty 1) and cannot "
+                               "pause into the target")
     best = None
     near = None
     tried = 0
@@ -478,11 +506,12 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
         why = f"no start phase keeps `{rule_text_of(rule)}` with every leg switching once within {max_cycles} cycles"
         raise NoTransition(why, near[1] if near else None)
     ratio, neg_duration, shift, sel, start = best
+    Q = p.Q
     # rebase: the transition starts at the first switch
-    opts = [Option(o.kind, o.start - start, o.end - start, o.ratio) for o in sel]
-    source_phase = (start / p.TA) % 1
-    target_phase = ((start - shift) / TB) % 1
-    return Found(A, B, TB, matched, source_phase, target_phase, opts, -neg_duration, ratio, tried)
+    opts = [Option(o.kind, Fraction(o.start - start, Q), Fraction(o.end - start, Q), o.ratio) for o in sel]
+    source_phase = (Fraction(start, Q) / p.TA) % 1
+    target_phase = (Fraction(start - shift, Q) / TB) % 1
+    return Found(A, B, TB, matched, source_phase, target_phase, opts, Fraction(-neg_duration, Q), ratio, tried)
 
 
 def rule_text_of(rule: Rule) -> str:

@@ -1,0 +1,256 @@
+"""Transitions (SPEC §3.5, §5): the search, the independent checker, and the CLI."""
+
+import itertools
+import math
+from fractions import Fraction as F
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import gaitdsl
+from gaitdsl.rules import Evaluator
+from gaitdsl.stance import sweep
+from gaitdsl.timeline import sample_transition, stance_pieces_in_time, transition_table
+from gaitdsl.transition import NoTransition, recheck, search, transition_source
+
+
+def _generate_and_recheck(res, a, b, tmp_path, **kw):
+    found = search(res.gaits[a], res.gaits[b], **kw)
+    src = {g.source for g in (found.source, found.target)}
+    imports = sorted(src)
+    text = transition_source(found, f"{a}_to_{b}", imports)
+    checked = recheck(text, tmp_path / f"{a}_to_{b}.gait")
+    assert not checked.errors, [d.message for d in checked.errors]
+    ta = checked.transitions[f"{a}_to_{b}"]
+    assert ta.ok
+    return found, ta
+
+
+def test_paper_tripod_to_stair_gets_a_valid_transition(tmp_path):
+    res = gaitdsl.check(["@rhex"])
+    found, ta = _generate_and_recheck(res, "tripod", "stair", tmp_path)
+    assert ta.stance.valid and ta.stance.min_count >= 3
+    assert found.ratio > 0
+    # ground-speed matching (eq. 9): the stair gait runs so its ground speed equals the tripod's
+    gA = res.gaits["tripod"].ground_speed
+    gB = res.gaits["stair"].ground_speed * res.gaits["stair"].gait.period / found.target_period
+    assert gA == gB
+
+
+def test_endpoint_constraints_and_continuity(tmp_path):
+    """Eqs. 11-12: the transition starts in A's configuration and ends in B's; no jumps."""
+    res = gaitdsl.check(["@rhex"])
+    found, ta = _generate_and_recheck(res, "stair", "tripod", tmp_path)
+    t = ta.transition
+    eps = 1e-9
+    pos, vel, contact = sample_transition(ta, np.array([-eps, 0.0, float(ta.duration), float(ta.duration) + eps]))
+    # just before 0 is pure A; at 0 the transition: same configuration
+    assert np.allclose(pos[0], pos[1], atol=1e-6)
+    assert np.allclose(pos[2], pos[3], atol=1e-6)
+    # the end configuration is B's at the matching phase (angles mod 2π)
+    from gaitdsl.timeline import gait_angles
+    for i in range(6):
+        th_b = gait_angles(ta.target, i, 0, t.target_phase, t.target_period, np.array([float(ta.duration)]))[0][0]
+        d = (pos[2, i, 0] - th_b + math.pi) % (2 * math.pi) - math.pi
+        assert abs(d) < 1e-6
+    table = transition_table(ta, 4000)
+    steps = np.abs(np.diff(table.position, axis=0))
+    assert steps.max() <= np.abs(table.velocity).max() * (table.grid[1] - table.grid[0]) * 1.01 + 1e-9
+
+
+def test_hand_written_transition_errors_are_located(write):
+    res = gaitdsl.check(["@rhex"])
+    p = write("t.gait", """import "@rhex/tripod.gait"
+import "@rhex/stair.gait"
+transition t on rhex {
+    from tripod at 0
+    to stair at 0
+    target period 0.8 s
+    leg 1 flight 0.2 s -> 0.5 s
+    leg 2 flight 0.0 s -> 0.6 s
+    leg 3 flight 0.0 s -> 0.6 s
+    leg 4 flight 0.265 s -> 0.6 s
+    leg 5 pause 0.1 s -> 0.3 s
+    leg 6 flight 0.63 s -> 0.6 s
+    end 0.1 s
+}
+""")
+    res = gaitdsl.check([str(p)])
+    codes = sorted((d.code, d.span.line) for d in res.errors)
+    assert codes == [("G410", 12)]  # leg 6 lands before it lifts: the builder stops here
+    p.write_text(p.read_text().replace("    leg 6 flight 0.63 s -> 0.6 s\n", ""))
+    res = gaitdsl.check([str(p)])
+    assert sorted((d.code, d.span.line) for d in res.errors) == [("G403", 3)]  # leg 6 never switches
+    p.write_text(p.read_text().replace("    leg 5 pause", "    leg 6 flight 0.0 s -> 0.6 s\n    leg 5 pause"))
+    res = gaitdsl.check([str(p)])
+    codes = sorted((d.code, d.span.line) for d in res.errors)
+    assert ("G401", 7) in codes  # 0.2 s is no liftoff of leg 1 in the tripod (0.3339 s is)
+    assert ("G402", 7) not in codes
+
+
+def test_no_transition_when_a_leg_can_never_lift(write, gaitc):
+    p = write("r.gait", """robot quad {
+    leg 1
+    leg 2
+    leg 3
+    leg 4
+    valid when stance >= 3
+}
+gait stand on quad { period 1 s offset 0 duty 1 }
+gait walk on quad { period 1 s offset 0 0.25 0.5 0.75 duty 0.75 }
+""")
+    r = gaitc("transition", p, p, "--from", "stand", "--to", "walk", "-o", p.parent / "x.gait")
+    assert r.returncode == 1
+    assert "never lifts off" in r.stderr
+    assert not (p.parent / "x.gait").exists()
+
+
+def test_no_transition_explains_the_blocking_constraint(write, gaitc):
+    # rule needs 3 of 4 legs; the target lifts two legs at once, so it breaks the rule itself
+    p = write("r.gait", """robot quad {
+    leg 1
+    leg 2
+    leg 3
+    leg 4
+    valid when stance >= 3
+}
+gait walk on quad { period 1 s offset 0 0.25 0.5 0.75 duty 0.75 }
+gait trot on quad { period 1 s offset 0 0.5 0.5 0 duty 0.5 valid when always }
+""")
+    r = gaitc("transition", p, p, "--from", "walk", "--to", "trot", "-o", p.parent / "x.gait")
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "stance 2 < 3" in r.stderr and "trot" in r.stderr
+
+
+def test_cli_writes_a_transition_file_that_checks(tmp_path, gaitc):
+    out = tmp_path / "t2s.gait"
+    r = gaitc("transition", "@rhex/tripod.gait", "@rhex/stair.gait", "-o", out, "--format", "json")
+    assert r.returncode == 0, r.stderr
+    import json
+    doc = json.loads(r.stdout)
+    rep = doc["reports"][0]
+    assert rep["kind"] == "transition" and rep["validity"]["valid"]
+    for key in ("from", "to", "source_phase", "target_phase", "source_period_s", "target_period_s",
+                "duration_s", "legs_schedule", "recirculation_ratio"):
+        assert key in rep
+    text = out.read_text()
+    assert 'import "@rhex/tripod.gait"' in text and "# Optimised:" in text
+    r = gaitc("check", "validity", out)
+    assert r.returncode == 0, r.stderr
+    r = gaitc("compile", out, "-o", tmp_path / "o", "-f", "json", "-f", "c")
+    assert r.returncode == 0 and (tmp_path / "o" / "tripod_to_stair.h").exists()
+
+
+# ----------------------------------------------------------------- property tests
+
+def _robot_text(n):
+    legs = "\n".join(f"    leg {i + 1}" for i in range(n))
+    return f"robot bot {{\n{legs}\n    valid when stance >= {max(1, n // 2)}\n}}\n"
+
+
+@st.composite
+def gait_pairs(draw, legs=(4, 8)):
+    n = draw(st.integers(*legs))
+    rows = []
+    for _ in range(2):
+        per = draw(st.sampled_from(["0.5", "0.8", "1", "1.2"]))
+        # spread offsets (a random wave order, jittered) and duties >= 0.6 keep most gaits valid
+        order = draw(st.permutations(range(n)))
+        offs = [F(order[i], n) + F(draw(st.integers(0, 5)), 100) for i in range(n)]
+        offs = [float(o) for o in offs]
+        duty = [draw(st.integers(12, 17)) / 20 for _ in range(n)]
+        stride = draw(st.sampled_from(["0.1", "0.15", "0.2"]))
+        rows.append((per, offs, duty, stride))
+    return n, rows
+
+
+def _write_pair(tmp_path, n, rows):
+    text = _robot_text(n)
+    for name, (per, offs, duty, stride) in zip("AB", rows):
+        strides = " ".join(str(F(stride) * F(d).limit_denominator(100)) for d in duty)  # equal ground speeds
+        text += (f"gait {name} on bot {{ period {per} s offset {' '.join(map(str, offs))} "
+                 f"duty {' '.join(map(str, duty))} stride {strides} m }}\n")
+    p = tmp_path / "pair.gait"
+    p.write_text(text)
+    return p
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(gait_pairs())
+def test_every_generated_transition_rechecks_valid(tmp_path, pair):
+    n, rows = pair
+    p = _write_pair(tmp_path, n, rows)
+    res = gaitdsl.check([str(p)])
+    if not (res.gaits["A"].stance.valid and res.gaits["B"].stance.valid):
+        return
+    try:
+        found = search(res.gaits["A"], res.gaits["B"], max_cycles=2)
+    except NoTransition:
+        return
+    text = transition_source(found, "A_to_B", ["pair.gait"])
+    checked = recheck(text, p.parent / "A_to_B.gait")
+    assert not checked.errors, [d.message for d in checked.errors]
+    assert checked.transitions["A_to_B"].ok
+
+
+def _grid_best(aA, aB, TB, K=2, shifts=12):
+    """A plain brute force: shifts on a 12-point grid, every leg's liftoff cycle and first or
+    second touchdown after it, validity from exact stance pieces."""
+    A, B = aA.gait, aB.gait
+    robot = A.robot
+    n = len(robot.legs)
+    ev = Evaluator(robot.rule, robot.positions, robot.com)
+    best = None
+    for k in range(shifts):
+        shift = TB * k / shifts
+        b0 = -shift / TB
+        per_leg = []
+        for i in range(n):
+            opts = []
+            for c in range(K):
+                t1 = ((A.offsets[i] + A.duties[i]) % 1 + c) * A.period
+                m = math.floor((t1 - shift) / TB - B.offsets[i])
+                tds = []
+                while len(tds) < 2:
+                    t2 = (B.offsets[i] + m) * TB + shift
+                    if t2 > t1:
+                        tds.append(t2)
+                    m += 1
+                opts += [(t1, t2) for t2 in tds]
+            per_leg.append(opts)
+        for combo in itertools.product(*per_leg):
+            end = max(t2 for _, t2 in combo)
+            pieces = []
+            for i, (t1, t2) in enumerate(combo):
+                pieces.append(stance_pieces_in_time(A, i, F(0), A.period, F(0), t1)
+                              + stance_pieces_in_time(B, i, b0, TB, t2, end))
+            if not all(ev.holds(iv.mask) for iv in sweep(pieces, F(0), end)):
+                continue
+            ratio = min(min(F(1), (t2 - t1) / ((1 - B.duties[i]) * TB)) for i, (t1, t2) in enumerate(combo))
+            duration = end - min(t1 for t1, _ in combo)
+            key = (ratio, -duration)
+            if best is None or key > best:
+                best = key
+    return best
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(gait_pairs(legs=(4, 4)))
+def test_search_is_never_worse_than_a_grid_search(tmp_path, pair):
+    n, rows = pair
+    p = _write_pair(tmp_path, n, rows)
+    res = gaitdsl.check([str(p)])
+    aA, aB = res.gaits["A"], res.gaits["B"]
+    if not (aA.stance.valid and aB.stance.valid):
+        return
+    from gaitdsl.transition import matched_period
+    TB, _ = matched_period(aA.gait, aB.gait, aA, aB, True)
+    grid = _grid_best(aA, aB, TB)
+    try:
+        found = search(aA, aB, max_cycles=2)
+    except NoTransition:
+        assert grid is None
+        return
+    if grid is not None:
+        assert (found.ratio, -found.duration) >= grid
