@@ -472,15 +472,19 @@ class Builder:
                         "give every leg a stride, or none")
             final[k] = None if missing else vals
         shape_table: list[list[Shape]] = []
+        unshaped: dict[str, list[str]] = {}
         for i in range(n):
             row = []
             for j in joint_names:
                 sh = leg_shapes.get((i, j), shapes.get(j))
                 if (i, j) not in leg_shapes and j not in shapes:
-                    col.add("G307", f"gait {d.name.text!r} gives no shape for joint {j!r} of leg {ids[i]}",
-                            d.name.span, f"add `shape {j} = buehler(sweep 40 deg, center 0 deg)` or keyframes")
+                    unshaped.setdefault(j, []).append(ids[i])
                 row.append(sh)
             shape_table.append(row)
+        for j, legs in unshaped.items():  # one diagnostic per joint, not one per leg
+            who = "any leg" if len(legs) == n else f"leg{'s' * (len(legs) > 1)} {', '.join(legs)}"
+            col.add("G307", f"gait {d.name.text!r} gives no shape for joint {j!r} of {who}",
+                    d.name.span, f"add `shape {j} = buehler(sweep 40 deg, center 0 deg)` or keyframes")
         rule, rule_span = robot.rule, robot.rule_span
         if len(d.rules) > 1:
             col.add("G306", "`valid when` is set twice", d.rules[1].span, "combine the rules with `and`")
