@@ -95,6 +95,68 @@ CODES: dict[str, ErrorCode] = _registry(
 )
 
 
+# What to do about each code, shown in docs/errors.md (a test keeps every code covered).
+FIXES: dict[str, str] = {
+    "G101": "Delete the character, or put it in a `#` comment or a quoted label.",
+    "G102": "Read the expected words in the message. A keyword glued to letters or digits "
+            "(`legs`, `leg1`) is one unknown word: separate or correct it.",
+    "G103": "Close every `{` with `}`; the hint says where the unclosed block opened.",
+    "G104": "Save the file as UTF-8 (most editors: *Save with encoding*).",
+    "G105": "Write finite numbers between 1e-15 and 1e15 in magnitude (or 0), with at most 60 digits; "
+            "there is no NaN or infinity.",
+    "G106": "Import a `.gait` file, not a folder; check the file's permissions.",
+    "G201": "Fix the path: it is relative to the importing file, or `@lib/…` for a bundled library.",
+    "G202": "Remove one import of the cycle; move what both files need into a third file.",
+    "G203": "Rename one of the two declarations; names are unique across everything loaded in a run.",
+    "G204": "Declare the robot, fix its spelling, or import the file that declares it.",
+    "G205": "Use a leg id the robot declares, written exactly as declared (`01` is not `1`).",
+    "G206": "Declare the group in the robot: `group NAME = LEG …`.",
+    "G207": "Declare the shape (`shape NAME = …`) or import its file; a shape cannot refer to itself.",
+    "G208": "Declare the gait, fix its spelling, or import its file.",
+    "G209": "Shape only the joints the robot declares, or add `joint NAME rotary|limited(…)`.",
+    "G210": "Give each leg, joint and group one declaration, and list a leg once per group.",
+    "G211": "Choose a name that is not a keyword, e.g. `stance_1`.",
+    "G212": "Use a bundled library that exists (the hint lists them), or a relative path.",
+    "G301": "Give one value for all legs, or exactly one per leg in leg order.",
+    "G302": "Add a unit: times `s ms`, frequencies `Hz`, lengths `m cm mm`, angles `deg rad`, speeds `rad/s deg/s`.",
+    "G303": "Use a unit of the kind the setting needs (the hint lists them).",
+    "G304": "Drop the unit: phases, duty factors and stance counts are plain numbers.",
+    "G305": "Keep every duty factor in [0, 1].",
+    "G306": "Remove one of the two settings (a `leg ID …` override may change one leg once).",
+    "G307": "Add the missing setting: every gait needs a period (or frequency), offsets, duties, "
+            "and a shape for every joint; a robot needs a leg.",
+    "G308": "Use `buehler` only on a rotary joint with 0 < duty < 1; otherwise use keyframes.",
+    "G309": "Keep keyframe positions in [0, 1], increasing, and make stance and flight meet.",
+    "G310": "Slow the gait down (the hint gives the shortest period that fits) or reduce the sweep.",
+    "G311": "Keep the shape inside the joint's `limited(LO, HI)`; cubic keyframes can overshoot.",
+    "G312": "Give every leg a position `at (x, y) m`, or do not use `margin`.",
+    "G313": "Make the period or frequency positive.",
+    "G314": "Use `buehler(sweep S, center C)` with 0 < S < 360 deg; limits must increase; speeds be positive.",
+    "G315": "Compare stance counts with whole numbers ≥ 0.",
+    "G316": "Do not divide by zero in a fraction.",
+    "G320": "Change offsets or duty factors (the message names the interval and legs), or the rule; "
+            "`compile --allow-invalid` writes the tables anyway.",
+    "G330": "Make each leg's stride proportional to its duty factor (γ = τ f / δ).",
+    "G331": "Give some leg a positive duty factor, unless the gait is meant to be airborne.",
+    "G401": "Lift each leg off at one of its liftoff instants in the source gait (t ≥ 0).",
+    "G402": "Touch each leg down at one of its touchdown instants in the target gait.",
+    "G403": "Write exactly one `flight` or `pause` line for every leg.",
+    "G404": "Use `flight`, or declare `stance pause allowed` in the robot.",
+    "G405": "A pause must start in the source gait's stance and end in the target's, at the same angle.",
+    "G406": "Set `end` at or after the last switch.",
+    "G407": "Change the switch times so the rule holds at every instant (the message gives the first failure).",
+    "G408": "Transition between two gaits of the same robot.",
+    "G409": "Give the retimed flight more time, or raise the joint's `max speed`.",
+    "G410": "Write the liftoff time before the touchdown time.",
+    "G411": "Add the missing `from`, `to`, `target period` or `end` line.",
+    "G412": "Relax the rule, allow stance pauses, or choose other gaits; the message names the blocking constraint.",
+    "G501": "Split the file; gait files are small.",
+    "G502": "Use at most 64 legs per robot.",
+    "G503": "Import what you need directly rather than through a chain of more than 64 files.",
+    "G504": "Flatten the rule: `not not R` is R; long `and`/`or` chains are fine, deep nesting is not.",
+}
+
+
 @dataclass(frozen=True)
 class Span:
     """A 1-based source range; `end_column` is one past the last character (as Lark)."""
@@ -199,19 +261,29 @@ def format_json(ds: Iterable[Diagnostic]) -> str:
 
 
 def errors_markdown() -> str:
-    """The error-code reference, generated from `CODES`."""
+    """The error-code reference, generated from `CODES` and `FIXES`."""
     groups = {"1": "Syntax and files", "2": "Names and imports", "3": "Gait semantics",
               "4": "Transitions", "5": "Resource limits"}
     out = ["# gaitc error codes", "",
            "Generated from `gaitdsl/errors.py` by `python -m gaitdsl.errors > docs/errors.md`;",
-           "a test fails when this file and the registry disagree. Codes are stable.", ""]
+           "a test fails when this file and the registry disagree. Codes are stable: new codes",
+           "are added, published ones are never renumbered or reused.", "",
+           "Every diagnostic is printed as `path:line:col: severity[CODE]: message`, followed by",
+           "the source line, a caret under the offending span and, mostly, a `hint:` line. With",
+           "`--format json` it is an object `{code, severity, message, file, line, column,",
+           "end_line, end_column, hint}`. An *error* makes gaitc exit with status 1; a *warning*",
+           "does not.", ""]
     current = None
     for c in CODES.values():
         g = c.code[1]
         if g != current:
             current = g
-            out += [f"## G{g}xx — {groups[g]}", ""]
-        out += [f"### {c.code}: {c.title} ({c.severity})", "", "```", c.example, "```", ""]
+            out += [f"## G{g}xx — {groups[g]}", "", "| code | title | severity |", "|---|---|---|"]
+            out += [f"| [{x.code}](#{x.code.lower()}) | {x.title.replace('|', '/')} | {x.severity} |"
+                    for x in CODES.values() if x.code[1] == g]
+            out += [""]
+        out += [f"### {c.code}", "", f"**{c.title}** ({c.severity})", "", "Example:", "", "```", c.example, "```",
+                "", f"What to do: {FIXES[c.code]}", ""]
     return "\n".join(out)
 
 
