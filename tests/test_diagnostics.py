@@ -38,11 +38,8 @@ SEVERITY = {"E": "error", "W": "warning"}
 # Codes no corpus file can trigger yet, each with the reason. Remove a code from here when
 # its checker lands (the coverage test then demands a corpus file for it).
 NOT_REACHABLE_YET = {
-    "G402": "touchdown instants are checked by the transition checker (timeline.py), not yet written",
-    "G405": "pause joints are checked by the transition checker, not yet written",
-    "G406": "`end` against the last switch: transition checker, not yet written",
-    "G407": "validity of a transition over time: transition checker, not yet written",
-    "G409": "joint speed during a retimed flight: transition checker, not yet written",
+    "G409": "needs a robot with a joint `max speed` and a hand-made transition whose retimed flight is too "
+            "fast for it; not written yet",
     "G412": "raised by `gaitc transition` when its search finds nothing, not by a source file",
 }
 # Codes covered by the generated-input tests below rather than by a corpus file.
