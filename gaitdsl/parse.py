@@ -125,8 +125,11 @@ class _Builder:
         self.errors.append(diag("G105", f"number {text} is out of range", span,
                                 "numbers are 0 or between 1e-15 and 1e15 in magnitude"))
 
-    def decimal(self, tok: Token) -> Fraction | None:
-        """The exact value of a literal; None (after a G105) when it is out of range."""
+    def decimal(self, tok: Token, fraction_part: bool = False) -> Fraction | None:
+        """The exact value of a literal; None (after a G105) when it is out of range.
+
+        The two literals of a fraction are not range-checked on their own (an exact
+        `45999999999999997/100000000000000000` is fine); the fraction's value is."""
         text = str(tok)
         mantissa, _, exponent = text.lower().partition("e")
         digits = sum(ch.isdigit() for ch in mantissa)
@@ -138,17 +141,17 @@ class _Builder:
             self._range_error(text, self.sp(tok))
             return None
         value = Fraction(text)
-        if value and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:
+        if value and not fraction_part and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:
             self._range_error(text, self.sp(tok))
             return None
         return value
 
     def num(self, tree: Tree) -> ast.Num:
         top, bottom = tree.children
-        value = self.decimal(top)
+        value = self.decimal(top, fraction_part=bottom is not None)
         text = str(top)
         if bottom is not None:
-            d = self.decimal(bottom)
+            d = self.decimal(bottom, fraction_part=True)
             text = f"{top}/{bottom}"
             if d == 0:
                 self.errors.append(diag("G316", f"{text} divides by zero", self.sp(tree),
