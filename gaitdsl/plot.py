@@ -519,6 +519,9 @@ def transition_figure(ta, sampler=None, samples: int = 2000):
         ax.axvline(0.0, color="black", lw=1.0, ls=":", gid="transition-start")
         ax.axvline(float(dur), color="black", lw=1.0, ls=":", gid="transition-end")
         top = fig.axes[0]
+        if nj:
+            top.set_title("shaded: stance   ·   dark: retimed flight   ·   purple: stance pause   ·   dashed: wrap-around",
+                          loc="right", pad=2, fontsize=8, color="#555555")
         for x, text in ((float(lo) / 2, t.source_gait.name), (float(dur) / 2, "transition"),
                         ((float(dur) + float(hi)) / 2, t.target_gait.name)):
             top.annotate(text, (x, 1.0), xycoords=("data", "axes fraction"), xytext=(0, 12),
