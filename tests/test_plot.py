@@ -484,3 +484,55 @@ def test_html_report_shows_transitions(tmp_path, write):
     page = out.read_text(encoding="utf-8")
     assert '<section id="tripod_to_stair">' in page and page.count("<svg") == 1
     assert "schedule" in page and "0.3339" in page
+
+
+PAUSES = """\
+import "@rhex/tripod.gait"
+import "@rhex/stair.gait"
+
+transition tripod_to_stair on rhex {
+    from tripod at 0.13
+    to stair at 144211/210000
+    target period 1113/2327 s
+    leg 1 pause 0.265 s -> 19195487/46540000 s
+    leg 2 pause 0 s -> 12406187/46540000 s
+    leg 3 flight 0.265 s -> 7827517/23270000 s
+    leg 4 flight 0 s -> 3486817/23270000 s
+    leg 5 pause 0.265 s -> 12406187/46540000 s
+    leg 6 flight 0 s -> 7827517/23270000 s
+    end 19195487/46540000 s
+}
+"""
+
+
+@needs_timeline
+def test_transition_pauses_are_marked_and_held_still(write):
+    res = gaitdsl.check([str(write("p.gait", PAUSES))])
+    assert not res.errors, [d.message for d in res.errors]
+    ta = res.transitions["tripod_to_stair"]
+    fig = plot.transition_figure(ta)
+    panels = axes_labelled(fig, "leg:")
+    for sw in ta.switches:
+        role, other = ("pause", "retimed") if sw.kind == "pause" else ("retimed", "pause")
+        (mark,) = plot.tagged(panels[sw.leg], role)
+        assert plot.tagged(panels[sw.leg], other) == []
+        assert same_spans([span_of(mark)], [(float(sw.start), float(sw.end))])
+        if sw.kind == "pause" and sw.end - sw.start > F(1, 100):  # the angle holds still
+            (pos,) = plot.tagged(panels[sw.leg], "position")
+            x, y = np.asarray(pos.get_xdata()), np.asarray(pos.get_ydata())
+            inside = (x > float(sw.start) + 1e-6) & (x < float(sw.end) - 1e-6) & ~np.isnan(y)
+            assert inside.sum() > 2 and np.ptp(y[inside]) < 1e-9
+
+
+@needs_timeline
+def test_invalid_transition_marks_its_violations(tmp_path, write):
+    src = write("bad.gait", TRANSITION.replace("    end 1.32 s", "    end 1.32 s\n    valid when stance >= 4"))
+    out = tmp_path / "bad.svg"
+    r = run_gaitc("plot", src, "-o", out)
+    assert r.returncode == 1 and "G407" in r.stderr and out.exists()
+    ta = gaitdsl.check([str(src)]).transitions["tripod_to_stair"]
+    fig = plot.transition_figure(ta)
+    red = [span_of(p) for p in plot.tagged(fig, "invalid")]
+    assert len(red) == 4 and same_spans(red, [(float(v.start), float(v.end)) for v in ta.stance.violations])
+    (thr,) = plot.tagged(fig, "threshold")
+    assert thr.get_ydata()[0] == 4.0
