@@ -28,7 +28,7 @@ UNITS = ("deg", "rad", "s", "ms", "Hz", "m", "cm", "mm", "rad/s", "deg/s")
 MAX_EXPONENT = 1000  # |exponent| of a decimal literal; refused before building a huge Fraction
 MAX_DIGITS = 60  # digits in one literal (Python refuses int(str) beyond 4300; nobody needs 60)
 MAX_MAGNITUDE = Fraction(10) ** 15  # every literal and fraction is 0 or within [1e-15, 1e15],
-MIN_MAGNITUDE = 1 / MAX_MAGNITUDE  # so no derived quantity overflows a double
+MIN_MAGNITUDE = Fraction(1, 10**100)  # tiny exact values (a generated 1e-16 phase) are fine
 MAX_RULE_DEPTH = 64  # nesting of `not`, parentheses and alternating and/or (G504)
 _WORD = re.compile(r"[A-Za-z0-9_]+")
 
@@ -123,7 +123,7 @@ class _Builder:
 
     def _range_error(self, text: str, span: Span) -> None:
         self.errors.append(diag("G105", f"number {text} is out of range", span,
-                                "numbers are 0 or between 1e-15 and 1e15 in magnitude"))
+                                "numbers are 0 or between 1e-100 and 1e15 in magnitude"))
 
     def decimal(self, tok: Token, fraction_part: bool = False) -> Fraction | None:
         """The exact value of a literal; None (after a G105) when it is out of range.

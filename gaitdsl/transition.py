@@ -300,8 +300,8 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None):
     if best is not None:
         if ub < best[0]:
             return None, None
-        first = min(o.start for leg in opts for o in leg)
-        lb = max(min(o.end for o in leg) for leg in opts) - first
+        # every combination lasts at least as long as each leg's own shortest switch
+        lb = max(min(o.end - o.start for o in leg) for leg in opts)
         if ub == best[0] and -lb < best[1]:
             return None, None
     end = max(o.end for leg in opts for o in leg)

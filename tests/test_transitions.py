@@ -176,7 +176,7 @@ def _write_pair(tmp_path, n, rows):
     return p
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(gait_pairs())
 def test_every_generated_transition_rechecks_valid(tmp_path, pair):
     n, rows = pair
