@@ -1,0 +1,586 @@
+"""A dependency-free player for compiled gaits and transitions (numpy only).
+
+This module imports nothing else from gaitdsl, so it can be copied, alone, onto a robot's
+computer next to the tables `gaitc compile -f npz -f json` writes. It plays them:
+
+    lib = Library.load_dir("tables/")              # every NAME.npz / NAME.json in the folder
+    p = Player(lib, "tripod")                      # start walking at phase 0
+    while True:                                    # the 1 kHz control loop
+        f = p.step(0.001)                          # advance 1 ms
+        send(f.position, f.velocity, f.contact)    # [L, J] rad, [L, J] rad/s, [L] 0/1
+        if operator_pressed_stairs:
+            p.request("stair")                     # switch at the next opportunity
+
+`step` allocates no memory: it writes into buffers made when the player was built and
+returns the same `Frame` each time (copy the arrays if you keep them across steps). It
+interpolates linearly between table samples; for rotary joints (whose tables are unwrapped:
+one cycle adds 2π) it keeps its output continuous across cycle wraps and across switches,
+adding whole turns as needed, so a hip's angle only ever grows by its motion.
+
+Switching (SPEC §3.5). A transition table was computed for gait A at its period starting at
+A's phase `source_phase`, and ends in gait B at phase `target_phase + duration/T_B`, after
+which B runs at `target_period_s` (ground-speed matched, not B's nominal period). `request`
+finds the quickest way there: a transition whose `from`/`to` match, or the quickest chain of
+them (a best-first search over the transitions loaded, each hop costing the wait for its
+start phase plus its duration). The player keeps running the current gait until its phase
+reaches the first hop's `source_phase`, then plays the transition, then the next hop, and
+so on. When a gait runs at another period than the one a transition assumes (after a
+speed-matched switch, say), the transition is replayed uniformly time-scaled by the ratio
+of the periods: a configuration sequence that is valid stays valid under a uniform change
+of time scale, but joint speeds scale by its inverse. `Player(..., time_scaling=False)`
+refuses such hops instead. `Player.status()` reports where the player is (gait, phase,
+period actually run, route).
+
+Table files: NPZ (`phase` or `time_s`, `position` [S, L, J], `velocity`, `contact` [S, L],
+`legs`, `joints`) carries no period or transition metadata, so the player reads it from the
+report `NAME.json` beside it (or from the NPZ if a future gaitc stores it there, or from
+keyword arguments to `load_table`). A JSON report alone is also a complete table.
+"""
+
+from __future__ import annotations
+
+import heapq
+import json
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Table", "Library", "Player", "Frame", "Hop", "RouteError", "load_table"]
+
+TWO_PI = 2.0 * math.pi
+# how far (rad) a transition's first/last row may be from the gait it joins, beyond whole
+# turns, before the library calls the pair inconsistent (a table of another gait or phase)
+JOIN_TOLERANCE_RAD = 1e-3
+_META_KEYS = ("kind", "name", "period_s", "from", "to", "source_phase", "target_phase",
+              "source_period_s", "target_period_s", "duration_s")
+
+
+class RouteError(LookupError):
+    """No loaded transition (or chain of them) leads to the requested gait."""
+
+
+# ----------------------------------------------------------------- tables
+
+@dataclass
+class Table:
+    """One compiled gait (phase grid) or transition (time grid), ready to play.
+
+    For a gait, `position` and `velocity` have one extra row appended: row S is row 0 one
+    cycle later (position + `turns`), so interpolation across the wrap needs no branch.
+    `turns` [L, J] is what one cycle adds to each joint (2π for a rotary joint, 0 otherwise).
+    """
+
+    kind: str  # "gait" | "transition"
+    name: str
+    legs: tuple
+    joints: tuple
+    grid: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    contact: np.ndarray
+    period_s: float = 0.0  # gaits: nominal period the table's velocities assume
+    turns: np.ndarray | None = None
+    # transitions
+    source: str | None = None
+    target: str | None = None
+    source_phase: float = 0.0
+    target_phase: float = 0.0
+    source_period_s: float = 0.0
+    target_period_s: float = 0.0
+    duration_s: float = 0.0
+    pv: np.ndarray | None = None  # [rows, 2·L·J]: positions then velocities, flattened, per row
+
+    def __post_init__(self):
+        rows = self.position.shape[0]
+        self.pv = np.ascontiguousarray(np.concatenate(
+            [self.position.reshape(rows, -1), self.velocity.reshape(rows, -1)], axis=1))
+
+    @property
+    def samples(self) -> int:
+        return len(self.grid)
+
+    @property
+    def end_phase(self) -> float:
+        """Target gait phase at the end of a transition."""
+        return (self.target_phase + self.duration_s / self.target_period_s) % 1.0
+
+
+def _as_str_tuple(a) -> tuple:
+    return tuple(str(x) for x in np.asarray(a).tolist())
+
+
+def _meta_from_npz(z) -> dict:
+    out = {}
+    for k in _META_KEYS:
+        if k in z.files:
+            v = z[k]
+            out[k] = v.item() if v.shape == () else v.tolist()
+    return out
+
+
+def load_table(path, **meta) -> Table:
+    """Load one compiled gait or transition from NAME.npz or NAME.json.
+
+    For an NPZ, metadata (period, and for transitions from/to/phases/periods/duration) comes
+    from arrays of those names in the NPZ if present, else from the report NAME.json beside
+    it, else from keyword arguments (`period_s=0.53`, `name="tripod"`, ...); keyword
+    arguments override both.
+    """
+    path = os.fspath(path)
+    stem, ext = os.path.splitext(path)
+    if ext == ".json":
+        with open(path, encoding="utf-8") as fh:
+            doc = json.load(fh)
+        if "table" not in doc:
+            raise ValueError(f"{path}: a report without a table (compile it with gaitc compile -f json)")
+        tab = doc["table"]
+        kind = doc.get("kind", meta.get("kind", "gait"))
+        grid = np.asarray(tab["phase"] if "phase" in tab else tab["time_s"], dtype=np.float64)
+        contact = np.asarray(tab["contact"], dtype=np.uint8)
+        legs = tuple(str(x) for x in doc.get("legs", range(contact.shape[1])))
+        pos_d, vel_d = tab.get("position", {}), tab.get("velocity", {})
+        joints = tuple(pos_d.keys())
+        s, n_l = contact.shape
+        pos = np.zeros((s, n_l, len(joints)))
+        vel = np.zeros((s, n_l, len(joints)))
+        for j, name in enumerate(joints):
+            pos[:, :, j] = np.asarray(pos_d[name], dtype=np.float64)
+            vel[:, :, j] = np.asarray(vel_d[name], dtype=np.float64)
+        info = {k: doc[k] for k in _META_KEYS if k in doc}
+        info.setdefault("name", os.path.basename(stem))
+    elif ext == ".npz":
+        with np.load(path, allow_pickle=False) as z:
+            kind = "gait" if "phase" in z.files else "transition"
+            grid = np.asarray(z["phase"] if kind == "gait" else z["time_s"], dtype=np.float64)
+            pos = np.asarray(z["position"], dtype=np.float64)
+            vel = np.asarray(z["velocity"], dtype=np.float64)
+            contact = np.asarray(z["contact"], dtype=np.uint8)
+            legs = _as_str_tuple(z["legs"])
+            joints = _as_str_tuple(z["joints"])
+            info = _meta_from_npz(z)
+        side = stem + ".json"
+        if os.path.exists(side):
+            with open(side, encoding="utf-8") as fh:
+                doc = json.load(fh)
+            for k in _META_KEYS:
+                if k in doc and k not in info:
+                    info[k] = doc[k]
+        info.setdefault("name", os.path.basename(stem))
+        info.setdefault("kind", kind)
+    else:
+        raise ValueError(f"{path}: expected a .npz or .json table")
+    info.update(meta)
+    return make_table(info.get("kind", kind), info, grid, pos, vel, contact, legs, joints, path)
+
+
+def make_table(kind, info, grid, pos, vel, contact, legs, joints, where="table") -> Table:
+    """Build a playable `Table` from arrays (as `gaitdsl.compile.Table` holds them) and metadata."""
+    grid = np.ascontiguousarray(grid, dtype=np.float64)
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    vel = np.ascontiguousarray(vel, dtype=np.float64)
+    contact = np.ascontiguousarray(contact, dtype=np.uint8)
+    s = len(grid)
+    if pos.ndim != 3 or pos.shape[0] != s or vel.shape != pos.shape or contact.shape != pos.shape[:2]:
+        raise ValueError(f"{where}: inconsistent table shapes {pos.shape}, {vel.shape}, {contact.shape}")
+    name = str(info.get("name", "?"))
+
+    def need(key):
+        if key not in info:
+            raise ValueError(f"{where}: {kind} {name!r} needs {key!r} (put the report NAME.json beside the "
+                             f"NPZ, or pass {key}=... to load_table)")
+        return info[key]
+
+    if kind == "gait":
+        if s < 1:
+            raise ValueError(f"{where}: empty table")
+        if s > 1 and not np.allclose(np.diff(grid), 1.0 / s, rtol=1e-6, atol=1e-12):
+            raise ValueError(f"{where}: the phase grid is not k/S")
+        period = float(need("period_s"))
+        if not period > 0:
+            raise ValueError(f"{where}: period_s must be positive")
+        # what one cycle adds: whole turns for rotary joints, nothing for limited ones
+        span = pos[-1] - pos[0] if s > 1 else np.zeros(pos.shape[1:])
+        turns = np.round(span / TWO_PI) * TWO_PI
+        pos_x = np.concatenate([pos, (pos[0] + turns)[None]], axis=0)
+        vel_x = np.concatenate([vel, vel[:1]], axis=0)
+        return Table("gait", name, tuple(legs), tuple(joints), grid, pos_x, vel_x, contact,
+                     period_s=period, turns=turns)
+    if kind != "transition":
+        raise ValueError(f"{where}: unknown kind {kind!r}")
+    if s < 2:
+        raise ValueError(f"{where}: a transition table needs at least two samples")
+    dur = float(need("duration_s"))
+    if not np.allclose(grid, np.linspace(0.0, dur, s), rtol=1e-9, atol=1e-9):
+        raise ValueError(f"{where}: the time grid is not k·D/(S−1)")
+    return Table("transition", name, tuple(legs), tuple(joints), grid, pos, vel, contact,
+                 period_s=dur, source=str(need("from")), target=str(need("to")),
+                 source_phase=float(need("source_phase")) % 1.0, target_phase=float(need("target_phase")) % 1.0,
+                 source_period_s=float(need("source_period_s")), target_period_s=float(need("target_period_s")),
+                 duration_s=dur)
+
+
+def gait_position(t: Table, phase: float) -> np.ndarray:
+    """Interpolated joint positions [L, J] of gait table `t` at `phase` in [0, 1) (allocates)."""
+    s = t.samples
+    x = (phase % 1.0) * s
+    i = min(int(x), s - 1)
+    f = x - i
+    return t.position[i] + (t.position[i + 1] - t.position[i]) * f
+
+
+def _whole_turns(diff: np.ndarray) -> np.ndarray:
+    return np.round(diff / TWO_PI) * TWO_PI
+
+
+# ----------------------------------------------------------------- library and routes
+
+@dataclass(frozen=True)
+class Hop:
+    """One transition of a route, as it will be played."""
+
+    transition: str
+    source: str
+    target: str
+    scale: float  # time scale applied (1 = as compiled)
+    wait_s: float  # time spent in the source gait before it starts
+    duration_s: float  # scaled duration
+    target_period_s: float  # period the target runs at afterwards
+
+
+class Library:
+    """Gait and transition tables by name, with a route search between gaits."""
+
+    def __init__(self, tables=()):
+        self.gaits: dict[str, Table] = {}
+        self.transitions: dict[str, Table] = {}
+        for t in tables:
+            self.add(t)
+
+    def add(self, t: Table) -> None:
+        if t.name in self.gaits or t.name in self.transitions:
+            raise ValueError(f"two tables named {t.name!r}")
+        (self.gaits if t.kind == "gait" else self.transitions)[t.name] = t
+
+    @classmethod
+    def load_dir(cls, folder, check: bool = True) -> "Library":
+        """Every NAME.npz (metadata from NAME.json beside it) or lone NAME.json in `folder`."""
+        folder = os.fspath(folder)
+        names = sorted(os.listdir(folder))
+        stems = {}
+        for n in names:
+            stem, ext = os.path.splitext(n)
+            if ext == ".npz" or (ext == ".json" and stem not in stems):
+                stems[stem] = os.path.join(folder, n)
+        lib = cls(load_table(p) for p in stems.values())
+        if check:
+            lib.check()
+        return lib
+
+    @classmethod
+    def load(cls, paths, check: bool = True) -> "Library":
+        lib = cls(load_table(p) for p in paths)
+        if check:
+            lib.check()
+        return lib
+
+    def check(self) -> None:
+        """Raise ValueError when a transition does not join the gaits it names.
+
+        Its first row must be its source gait at `source_phase`, and its last row its target
+        gait at `end_phase`, up to whole turns of rotary joints (tolerance JOIN_TOLERANCE_RAD
+        plus one sample's interpolation). Transitions whose gaits are not loaded are skipped.
+        """
+        for t in self.transitions.values():
+            for gname, row, phase, what in ((t.source, t.position[0], t.source_phase, "start"),
+                                            (t.target, t.position[-1], t.end_phase, "end")):
+                g = self.gaits.get(gname)
+                if g is None:
+                    continue
+                if g.legs != t.legs or g.joints != t.joints:
+                    raise ValueError(f"transition {t.name}: legs/joints differ from gait {gname}")
+                d = row - gait_position(g, phase)
+                d = d - _whole_turns(d)
+                step = np.abs(np.diff(g.position, axis=0)).max() if g.position.size else 0.0
+                if d.size and np.abs(d).max() > JOIN_TOLERANCE_RAD + step:
+                    raise ValueError(f"transition {t.name}: its {what} is {np.abs(d).max():.3g} rad away from "
+                                     f"gait {gname} at phase {phase:.6g}")
+
+    def route(self, current: str, phase: float, period_s: float, target: str,
+              time_scaling: bool = True, max_hops: int = 8) -> list[Hop]:
+        """Quickest chain of transitions from gait `current` (now at `phase`, running at
+        `period_s`) to gait `target`: best-first on the time until the target gait runs
+        (each hop: the wait for its source phase, then its duration). Raises RouteError."""
+        if target not in self.gaits:
+            raise RouteError(f"unknown gait {target!r}; loaded: {', '.join(sorted(self.gaits)) or 'none'}")
+        if current == target:
+            return []
+        out_edges: dict[str, list[Table]] = {}
+        for t in self.transitions.values():
+            if t.target in self.gaits:
+                out_edges.setdefault(t.source, []).append(t)
+        counter = 0
+        heap = [(0.0, 0, counter, current, phase, period_s, ())]
+        seen: set = set()  # (gait, phase, period): the same state has the same future
+        while heap:
+            cost, hops, _, gait, ph, per, path = heapq.heappop(heap)
+            if gait == target:
+                return list(path)
+            key = (gait, round(ph, 9), round(per, 9))
+            if key in seen or hops >= max_hops:
+                continue
+            seen.add(key)
+            for t in sorted(out_edges.get(gait, ()), key=lambda t: t.name):
+                if any(h.source == t.target for h in path) or t.target == current:
+                    continue  # no cycles
+                scale = per / t.source_period_s
+                if abs(scale - 1.0) < 1e-9:
+                    scale = 1.0
+                elif not time_scaling:
+                    continue
+                wait = ((t.source_phase - ph) % 1.0) * per
+                if wait >= per * (1 - 1e-12):
+                    wait = 0.0
+                dur = t.duration_s * scale
+                hop = Hop(t.name, t.source, t.target, scale, wait, dur, t.target_period_s * scale)
+                counter += 1
+                heapq.heappush(heap, (cost + wait + dur, hops + 1, counter, t.target, t.end_phase,
+                                      hop.target_period_s, path + (hop,)))
+        why = "" if time_scaling else " (time scaling is off: a hop's source period must match)"
+        raise RouteError(f"no transition or chain of transitions from {current!r} to {target!r}{why}")
+
+
+# ----------------------------------------------------------------- player
+
+class Frame:
+    """What `Player.step` returns: preallocated, overwritten by every step.
+
+    position [L, J] rad (continuous, unwrapped), velocity [L, J] rad/s at the rate actually
+    played, contact [L] uint8 (the table's contact at the last sample at or before now).
+    """
+
+    __slots__ = ("position", "velocity", "contact")
+
+    def __init__(self, buf: np.ndarray, n_legs: int, n_joints: int):
+        m = n_legs * n_joints
+        self.position = buf[:m].reshape(n_legs, n_joints)  # views: the player writes buf
+        self.velocity = buf[m:].reshape(n_legs, n_joints)
+        self.contact = np.zeros(n_legs, dtype=np.uint8)
+
+
+_GAIT, _TRANSITION = 0, 1
+
+
+class Player:
+    """Plays a library's gaits, switching through its transitions on request.
+
+    `step(dt)` advances the clock by dt seconds and returns the `Frame` for the new instant;
+    it allocates nothing (no numpy arrays; only transient Python floats). `request(name)`
+    plans the switch (and may allocate); `status()` reports the state.
+    """
+
+    def __init__(self, library: Library, gait: str, phase: float = 0.0, period_s: float | None = None,
+                 time_scaling: bool = True):
+        if gait not in library.gaits:
+            raise RouteError(f"unknown gait {gait!r}; loaded: {', '.join(sorted(library.gaits)) or 'none'}")
+        self.lib = library
+        g = library.gaits[gait]
+        self.legs, self.joints = g.legs, g.joints
+        for t in list(library.gaits.values()) + list(library.transitions.values()):
+            if t.legs != self.legs or t.joints != self.joints:
+                raise ValueError(f"table {t.name} has other legs or joints than {gait}")
+        n_l, n_j = len(self.legs), len(self.joints)
+        m = n_l * n_j
+        self._buf = np.zeros(2 * m)  # the frame's positions then velocities
+        self.frame = Frame(self._buf, n_l, n_j)
+        self._acc = np.zeros(2 * m)  # whole turns added to positions (the velocity half stays 0)
+        self._acc_pos = self._acc[:m].reshape(n_l, n_j)
+        self._scale = np.ones(2 * m)  # 1 for positions, the played/table rate for velocities
+        self._scale_vel = self._scale[m:]
+        self._w = np.zeros(2)  # interpolation weights of rows i and i+1
+        self._tmp = np.zeros((n_l, n_j))
+        self.time_scaling = time_scaling
+        self.time_s = 0.0
+        self._mode = _GAIT
+        self._gait = g
+        self._phase = float(phase) % 1.0
+        self._period = float(period_s) if period_s else g.period_s
+        self._rate = 1.0
+        self._set_rate(g.period_s / self._period)  # table velocity → played velocity
+        self._tr: Table | None = None
+        self._tr_t = 0.0  # seconds into the (scaled) transition
+        self._tr_scale = 1.0
+        self._route: list[Hop] = []  # hops planned, not yet started
+        self.history: list[tuple[float, str, str]] = []  # (time_s, "gait"|"transition", name)
+        self.history.append((0.0, "gait", g.name))
+        self._evaluate()
+
+    # ------------------------------------------------------------- requests
+
+    @property
+    def gait(self) -> str:
+        """The gait running now, or, during a transition, the one it leads to."""
+        return self._tr.target if self._mode == _TRANSITION else self._gait.name
+
+    @property
+    def phase(self) -> float:
+        return self._phase
+
+    @property
+    def period_s(self) -> float:
+        """Period the current gait is actually run at (after any speed-matched switch)."""
+        return self._period
+
+    @property
+    def in_transition(self) -> bool:
+        return self._mode == _TRANSITION
+
+    def request(self, gait: str) -> list[Hop]:
+        """Switch to `gait` at the next opportunity; returns the planned route (empty when
+        already there). During a transition the request is planned when it ends. Raises
+        RouteError when no route exists (the current plan is then left unchanged)."""
+        if gait not in self.lib.gaits:
+            raise RouteError(f"unknown gait {gait!r}; loaded: {', '.join(sorted(self.lib.gaits))}")
+        if self._mode == _TRANSITION:
+            t = self._tr
+            route = self.lib.route(t.target, t.end_phase, t.target_period_s * self._tr_scale, gait,
+                                   self.time_scaling)
+        else:
+            route = self.lib.route(self._gait.name, self._phase, self._period, gait, self.time_scaling)
+        self._route = route
+        return list(route)
+
+    def status(self) -> dict:
+        s = {"time_s": self.time_s, "mode": "transition" if self._mode == _TRANSITION else "gait",
+             "gait": self.gait, "period_s": self._period, "phase": self._phase,
+             "route": [h.transition for h in self._route]}
+        if self._mode == _TRANSITION:
+            s.update(transition=self._tr.name, transition_time_s=self._tr_t,
+                     transition_duration_s=self._tr.duration_s * self._tr_scale, time_scale=self._tr_scale,
+                     target_period_s=self._tr.target_period_s * self._tr_scale)
+        return s
+
+    # ------------------------------------------------------------- the clock
+
+    def step(self, dt: float) -> Frame:
+        """Advance by dt seconds (≥ 0) and return the frame for the new instant (no allocation)."""
+        if not dt >= 0.0:
+            raise ValueError("dt must be a non-negative number")
+        start = self.time_s
+        rem = dt
+        while True:
+            if self._mode == _GAIT:
+                per = self._period
+                if self._route:
+                    hop_t = self.lib.transitions[self._route[0].transition]
+                    wait = hop_t.source_phase - self._phase
+                    if wait < 0.0:
+                        wait += 1.0
+                    wait *= per
+                    if wait <= rem:
+                        rem -= wait
+                        if hop_t.source_phase < self._phase:  # the wait crosses a cycle wrap
+                            np.add(self._acc_pos, self._gait.turns, out=self._acc_pos)
+                        self._phase = hop_t.source_phase
+                        self.time_s = start + (dt - rem)
+                        self._begin(hop_t)
+                        continue
+                self._advance_phase(rem / per)
+                break
+            dur = self._tr.duration_s * self._tr_scale
+            left = dur - self._tr_t
+            if rem < left:
+                self._tr_t += rem
+                break
+            rem -= left
+            self._tr_t = dur
+            self.time_s = start + (dt - rem)
+            self._finish()
+        self.time_s = start + dt
+        self._evaluate()
+        return self.frame
+
+    def _advance_phase(self, dphase: float) -> None:
+        ph = self._phase + dphase
+        if ph >= 1.0:
+            n = math.floor(ph)
+            ph -= n
+            turns = self._gait.turns
+            for _ in range(int(n)):
+                np.add(self._acc_pos, turns, out=self._acc_pos)
+        self._phase = ph
+
+    def _begin(self, t: Table) -> None:
+        hop = self._route.pop(0)
+        self._evaluate()  # the current gait at the transition's source phase
+        self._mode = _TRANSITION
+        self._tr = t
+        self._tr_t = 0.0
+        self._tr_scale = hop.scale
+        self._set_rate(1.0 / hop.scale)
+        self._join(t.position[0])
+        self.history.append((self.time_s, "transition", t.name))
+
+    def _finish(self) -> None:
+        t = self._tr
+        self._evaluate()  # the transition's last row
+        g = self.lib.gaits[t.target]
+        self._mode = _GAIT
+        self._gait = g
+        self._phase = t.end_phase
+        self._period = t.target_period_s * self._tr_scale
+        self._set_rate(g.period_s / self._period)
+        self._tr = None
+        # start position of the target gait (interpolated, like _evaluate does)
+        s = g.samples
+        x = self._phase * s
+        i = min(int(x), s - 1)
+        f = x - i
+        np.subtract(g.position[i + 1], g.position[i], out=self._tmp)
+        np.multiply(self._tmp, f, out=self._tmp)
+        np.add(self._tmp, g.position[i], out=self._tmp)
+        self._join(self._tmp)
+        self.history.append((self.time_s, "gait", g.name))
+
+    def _join(self, new_row: np.ndarray) -> None:
+        """Set the offset so that the new table's `new_row` continues the current output."""
+        # acc = whole turns nearest to (current output − new row)
+        a = self._acc_pos
+        np.subtract(self.frame.position, new_row, out=a)
+        np.divide(a, TWO_PI, out=a)
+        np.round(a, out=a)
+        np.multiply(a, TWO_PI, out=a)
+
+    def _set_rate(self, rate: float) -> None:
+        self._rate = rate
+        self._scale_vel.fill(rate)
+
+    def _evaluate(self) -> None:
+        if self._mode == _GAIT:
+            g = self._gait
+            s = g.samples
+            x = self._phase * s
+            i = int(x)
+            if i >= s:
+                i = s - 1
+            f = x - i
+        else:
+            g = self._tr
+            s = g.samples
+            x = self._tr_t / (self._tr_scale * g.duration_s) * (s - 1)
+            i = int(x)
+            if i >= s - 1:
+                i = s - 2
+            f = x - i
+            if f > 1.0:
+                f = 1.0
+        w = self._w
+        w[0] = 1.0 - f
+        w[1] = f
+        buf = self._buf
+        np.dot(w, g.pv[i:i + 2], out=buf)  # rows i, i+1 blended: positions and velocities at once
+        np.add(buf, self._acc, out=buf)
+        if self._rate != 1.0:
+            np.multiply(buf, self._scale, out=buf)
+        np.copyto(self.frame.contact, g.contact[i + 1 if f >= 1.0 else i])
