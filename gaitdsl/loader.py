@@ -160,7 +160,12 @@ def _read(path: Path, display: str, where: Span | None, col: Collector) -> str |
 
 
 def _load_file(prog: Program, path: Path, display: str, stack: list[str], where: Span | None) -> str | None:
-    key = str(path.resolve())
+    try:
+        key = str(path.resolve())
+    except (OSError, RuntimeError, ValueError) as e:  # a name too long, a symlink loop, a NUL byte
+        prog.diagnostics.add("G106", f"cannot read {display}: {getattr(e, 'strerror', None) or e}",
+                             where or Span(display, 1, 1, 1, 1), "check the path")
+        return None
     if key in prog.files:
         return key
     if len(stack) >= MAX_IMPORT_DEPTH:
@@ -184,14 +189,20 @@ def _load_file(prog: Program, path: Path, display: str, stack: list[str], where:
             prog.diagnostics.add("G212", f"no bundled library {imp.path.split('/')[0]!r}", imp.span,
                                  "bundled: " + ", ".join("@" + n for n in bundled_names()))
             continue
-        tkey = str(target.resolve())
+        try:
+            tkey = str(target.resolve())
+            exists = target.exists()
+        except (OSError, RuntimeError, ValueError) as e:  # a name too long, a symlink loop, a NUL byte
+            prog.diagnostics.add("G201", f"imported file not found: {imp.path[:200]}", imp.span,
+                                 f"the path cannot be used: {getattr(e, 'strerror', None) or e}")
+            continue
         if tkey == key or tkey in stack:
             chain = [prog.files[k].display for k in stack[stack.index(tkey):]] if tkey in stack else []
             cycle = " -> ".join(chain + [display, tdisplay])
             prog.diagnostics.add("G202", f"import cycle: {cycle}", imp.span,
                                  "remove one of the imports; shared declarations can live in a third file")
             continue
-        if not target.exists():
+        if not exists:
             prog.diagnostics.add("G201", f"imported file not found: {imp.path}", imp.span,
                                  f"looked for {tdisplay} (import paths are relative to the importing file)")
             continue

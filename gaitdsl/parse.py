@@ -131,6 +131,14 @@ class _Builder:
         The two literals of a fraction are not range-checked on their own (an exact
         `45999999999999997/100000000000000000` is fine); the fraction's value is."""
         text = str(tok)
+        if not text.isascii():
+            # The NUM pattern's `\d` also matches other scripts' digits (`၅`, `٠.٦٣`), which
+            # Fraction would read as 5 and 0.63: refuse them rather than guess.
+            i = next(i for i, ch in enumerate(text) if not ch.isascii())
+            at = Span(self.file, tok.line, tok.column + i, tok.line, tok.column + i + 1)
+            self.errors.append(diag("G101", f"unexpected character {text[i]!r} in number {text}", at,
+                                    "write numbers with the digits 0-9"))
+            return None
         mantissa, _, exponent = text.lower().partition("e")
         digits = sum(ch.isdigit() for ch in mantissa)
         if digits > MAX_DIGITS:
