@@ -135,16 +135,20 @@ def build_curve(shape: Shape, duty: Fraction, joint: Joint) -> Curve:
         return _linear([0.0, d], [C - S / 2, C + S / 2 - slope * d], slope)
     knots: dict[float, float] = {}
     closing: float | None = None
+    closing_key = "flight 1"
     for part, U, angle in shape.keys:
         if part == "stance":
             if duty == 0:
+                continue
+            if duty == 1 and U == 1:  # u = 1 is the next cycle's u = 0: it closes the cycle
+                closing, closing_key = angle, "stance 1"
                 continue
             u = float(U * duty)
         else:
             if duty == 1:
                 continue
             if U == 1:
-                closing = angle
+                closing, closing_key = angle, "flight 1"
                 continue
             u = float(duty + U * (1 - duty))
         if u in knots and abs(knots[u] - angle) > CLOSE_TOL:
@@ -156,7 +160,7 @@ def build_curve(shape: Shape, duty: Fraction, joint: Joint) -> Curve:
         expect = closing - slope
         if 0.0 in knots and abs(knots[0.0] - expect) > CLOSE_TOL:
             what = "one revolution more than stance 0" if slope else "stance 0"
-            raise ShapeProblem("G309", f"the shape does not close: flight 1 is {closing:.6g} rad, "
+            raise ShapeProblem("G309", f"the shape does not close: {closing_key} is {closing:.6g} rad, "
                                f"but it must equal {what} ({knots[0.0] + slope:.6g} rad)",
                                "the end of flight joins the start of the next stance")
         knots.setdefault(0.0, expect)
