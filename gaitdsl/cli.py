@@ -209,6 +209,46 @@ def plot_cmd(
     _guard(body)
 
 
+@app.command("simulate")
+def simulate_cmd(
+    path: str = typer.Argument(..., help="A .gait file with a gait or a transition (@rhex/tripod.gait)."),
+    duration: Optional[float] = typer.Option(None, "--duration", help="Seconds simulated (default 3; a "
+                                             "transition: 1 s of its source gait, the switch, then 2 s)."),
+    terrain: str = typer.Option("flat", "--terrain", help="flat or stairs."),
+    name: Optional[str] = typer.Option(None, "--name", help="Which declaration, when the file has several."),
+    json_: bool = typer.Option(False, "--json", help="Print the report as JSON."),
+    render: Optional[Path] = typer.Option(None, "--render", help="Save the last frame as a PNG (MuJoCo EGL)."),
+) -> None:
+    """Play a gait or transition on a RHex-like MuJoCo model; report speed, roll, pitch, falls."""
+
+    def body() -> int:
+        from .sim import SimSourceError, SimUnavailable, simulate, summary_text
+
+        if terrain not in ("flat", "stairs"):
+            raise UsageError(f"--terrain must be flat or stairs, not {terrain!r}")
+        if duration is not None and not duration > 0:
+            raise UsageError("--duration must be positive")
+        try:
+            r = simulate(path, duration=duration, terrain=terrain, name=name,
+                         render=str(render) if render else None)
+        except SimUnavailable as e:
+            typer.echo(f"gaitc: error: {e}", err=True)
+            return 2
+        except SimSourceError as e:
+            if json_:
+                typer.echo(_document([], e.res.diagnostics))
+            else:
+                _emit_diagnostics(e.res, Fmt.text)
+            return 1
+        except ValueError as e:
+            typer.echo(f"gaitc: error: {e}", err=True)
+            return 1
+        typer.echo(json.dumps(r, indent=2, ensure_ascii=False) if json_ else summary_text(r))
+        return 0
+
+    _guard(body)
+
+
 def main() -> None:  # console entry point
     try:
         app()

@@ -1,0 +1,134 @@
+"""Physics checks in MuJoCo (`gaitc simulate`, gaitdsl.sim). Marked `sim`; skipped without MuJoCo.
+
+Install the extra and run them with: pip install -e '.[sim,test]' && pytest -m sim tests/test_sim.py
+"""
+
+import json
+
+import pytest
+
+from conftest import ROOT, run_gaitc
+
+ENV = {"PYTHONPATH": str(ROOT), "MUJOCO_GL": "egl"}
+
+MIXED = """import "@rhex/rhex.gait"
+# The tripod with its groups mixed up: all left legs together, then all right legs, so
+# half the cycle one side of the body has no support. `gaitc check` calls it invalid.
+gait mixed_tripod on rhex {
+    period 0.53 s
+    offset 0 0 0 0.5 0.5 0.5
+    duty   0.63
+    shape hip = buehler(sweep 0.6981 rad, center -0.175 rad)
+    stride 0.118677 m
+}
+"""
+
+PRONK = """import "@rhex/rhex.gait"
+gait test_pronk on rhex {
+    period 0.4 s
+    offset 0
+    duty 0.4
+    shape hip = buehler(sweep 0.8 rad, center 0 rad)
+    valid when always
+}
+"""
+
+
+def test_simulate_without_mujoco_says_install_the_extra(tmp_path):
+    (tmp_path / "mujoco.py").write_text("raise ImportError('no mujoco here')\n")
+    r = run_gaitc("simulate", "@rhex/tripod.gait", env={"PYTHONPATH": f"{tmp_path}:{ROOT}"})
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    assert "install gaitdsl[sim]" in r.stderr and "Traceback" not in r.stderr
+
+
+
+
+def _need_mujoco():
+    return pytest.importorskip("mujoco")
+
+
+@pytest.fixture(scope="module")
+def sim():
+    _need_mujoco()
+    from gaitdsl import sim as s
+
+    return s
+
+
+@pytest.fixture(scope="module")
+def tripod(sim):
+    return sim.simulate("@rhex/tripod.gait", duration=3.0)
+
+
+@pytest.mark.sim
+def test_tripod_walks_forward_at_a_plausible_speed(tripod):
+    r = tripod
+    table = r["table_ground_speed_m_s"]
+    assert table == pytest.approx(0.3554, abs=1e-3)
+    # forward, within a factor of two of what the tables promise (legs slip, bounce and lag)
+    assert 0.5 * table < r["steady_speed_m_s"] < 2.0 * table, r["steady_speed_m_s"]
+    assert r["final_x_m"] > 0.5  # (heading is not held: this model veers, see docs/sim.md)
+    assert not r["fell"] and r["body_ground_contact_fraction"] == 0.0
+    assert r["min_body_height_m"] > 0.1  # standing on its legs, not dragging its belly
+    assert r["roll_max_deg"] < 30 and r["pitch_max_deg"] < 30
+    assert r["simulated"]["valid"] and r["model"]["body_mass_kg"] > 0
+
+
+@pytest.mark.sim
+def test_mixed_up_tripod_rolls_or_pitches_more(sim, tripod, write, gaitc):
+    p = write("mixed.gait", MIXED)
+    chk = gaitc("check", "validity", p, env={"PYTHONPATH": str(ROOT)})
+    assert chk.returncode == 1 and "INVALID" in chk.stdout
+    r = sim.simulate(str(p), duration=3.0)
+    assert not r["simulated"]["valid"]
+    worse_roll = r["roll_rms_deg"] > 2 * tripod["roll_rms_deg"]
+    worse_pitch = r["pitch_rms_deg"] > 2 * tripod["pitch_rms_deg"]
+    assert worse_roll or worse_pitch, (r["roll_rms_deg"], tripod["roll_rms_deg"],
+                                       r["pitch_rms_deg"], tripod["pitch_rms_deg"])
+    assert r["roll_max_deg"] > tripod["roll_max_deg"] + 10
+
+
+@pytest.mark.sim
+def test_pronk_leaves_the_ground(sim, tripod, write):
+    lib = ROOT / "gaits" / "rhex" / "pronk.gait"
+    path = str(lib) if lib.exists() else str(write("pronk.gait", PRONK))
+    r = sim.simulate(path, duration=1.5)
+    # a real flight: no foot and no body on the ground, before any tumble, longer than the walk's hops
+    assert r["longest_airborne_s"] >= 0.1, r["longest_airborne_s"]
+    assert r["longest_airborne_s"] > tripod["longest_airborne_s"]
+    assert r["first_airborne_at_s"] is not None and r["first_airborne_at_s"] < 0.5
+
+
+@pytest.mark.sim
+def test_generated_transition_does_not_topple_the_body(sim, tmp_path):
+    out = tmp_path / "t2s.gait"
+    g = run_gaitc("transition", "@rhex/tripod.gait", "@rhex/stair.gait", "-o", out, cwd=tmp_path, env=ENV)
+    assert g.returncode == 0, g.stderr
+    r = sim.simulate(str(out))
+    t = r["transition"]
+    assert t["started_at_s"] is not None and t["ended_at_s"] == pytest.approx(t["started_at_s"] + t["duration_s"], abs=2e-3)
+    assert t["started_at_s"] >= t["requested_at_s"]
+    assert not r["fell"]
+    d = t["during"]
+    assert d["max_tilt_deg"] < 30 and d["min_body_height_m"] > 0.1
+    assert r["final_x_m"] > 0.5  # kept walking: tripod, the switch, then stair
+
+
+@pytest.mark.sim
+def test_cli_json_report_and_render(tmp_path):
+    png = tmp_path / "frame.png"
+    r = run_gaitc("simulate", "@rhex/stair.gait", "--duration", "1", "--json", "--render", png, env=ENV)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    for k in ("forward_speed_m_s", "roll_mean_deg", "roll_max_deg", "pitch_mean_deg", "pitch_max_deg",
+              "min_body_height_m", "fell", "model", "simulated"):
+        assert k in doc
+    assert doc["simulated"]["name"] == "stair" and doc["simulated"]["duration_s"] == 1.0
+    if doc["render"]["ok"]:
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    else:  # no GL on this machine: the failure is reported, not raised
+        assert "error" in doc["render"]
+    bad = run_gaitc("simulate", "@rhex/tripod.gait", "--terrain", "mud", env=ENV)
+    assert bad.returncode == 2 and "flat or stairs" in bad.stderr
+    several = run_gaitc("simulate", "@rhex/walks.gait", env=ENV)
+    assert several.returncode == 2 and "--name" in several.stderr
