@@ -163,6 +163,6 @@ def analyse(gait: Gait) -> GaitAnalysis:
         curves.append(row)
     for (code, jname, message, span, hint), legs in joint_problems.items():
         who = f"leg{'s' * (len(legs) > 1)} {', '.join(legs)}"
-        ds.append(diag(code, f"{who}, joint {jname}: {message}", span, hint))
+        ds.append(diag(code, f"gait {gait.name!r}, {who}, joint {jname}: {message}", span, hint))
     out.curves = [] if failed else curves
     return out

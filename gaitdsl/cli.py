@@ -179,6 +179,8 @@ def transition_cmd(
     order: Optional[str] = typer.Option(None, "--order", help="Switching order constraint, e.g. '1 4, 2 5, 3 6'."),
     include_dynamic: bool = typer.Option(False, "--include-dynamic", help="With --all: include `valid when always` gaits."),
     jobs: int = typer.Option(0, "--jobs", help="With --all: worker processes (0 = one per core)."),
+    name: Optional[str] = typer.Option(None, "--name", help="Name of the transition (default FROM_to_TO)."),
+    no_pause: bool = typer.Option(False, "--no-pause", help="Use retimed flights only, even where pauses are allowed."),
 ) -> None:
     """Generate a verified transition from gait A to gait B (paper section IV-B)."""
 
@@ -187,7 +189,8 @@ def transition_cmd(
 
         return run_transition_cli(a=a, b=b, from_=from_, to=to, out=out, fmt=format.value, all_dir=all_,
                                   speed_match=not no_speed_match, max_cycles=max_cycles, order=order,
-                                  include_dynamic=include_dynamic, jobs=jobs)
+                                  include_dynamic=include_dynamic, jobs=jobs, name=name,
+                                  allow_pause=not no_pause)
 
     _guard(body)
 

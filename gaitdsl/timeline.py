@@ -92,6 +92,12 @@ def gait_angles(a: GaitAnalysis, leg: int, joint: int, phase0: Fraction, period:
     return theta, dtheta / float(period)
 
 
+def flight_turns(theta_a: float, theta_b: float) -> int:
+    """Whole turns added to B's angles so B's flight starts within half a turn of A's
+    liftoff angle (ties round up: the leg goes the longer way forward)."""
+    return math.floor((theta_a - theta_b) / (2 * math.pi) + 0.5)
+
+
 @dataclass
 class LegPlan:
     """How one leg moves through the transition, ready to sample."""
@@ -101,6 +107,8 @@ class LegPlan:
     flight_b: float  # nominal flight time in B (s)
     b_shift: list[float]  # per joint: added to B's angles so the leg is continuous at t₂
     ratio: float
+    profiles: list = field(default_factory=list)  # per joint: FlightProfile (flights) or None
+    offsets: list = field(default_factory=list)  # per joint: turns from profile to table angles
 
 
 @dataclass
@@ -233,25 +241,67 @@ def _ratio(B: Gait, TB: Fraction, s: LegSwitch) -> float:
     return float(min(Fraction(1), (s.end - s.start) / nominal))
 
 
+class FlightProfile:
+    """A leg's retimed flight for one joint, as a function of the flight fraction s ∈ [0, 1].
+
+    Both gaits' flights are taken in local phase (A from liftoff u = δ_A, B up to touchdown
+    u = 1), so the profile does not depend on when the flight happens, only on the shapes:
+    θ(s) = (1 − s)·a(s) + s·b(s). The search and the checker use this same object, so they
+    agree exactly on a flight's peak speed, which is `peak_rate / flight time`.
+    """
+
+    def __init__(self, aA: GaitAnalysis, aB: GaitAnalysis, leg: int, joint: int):
+        self.da, self.db = float(aA.gait.duties[leg]), float(aB.gait.duties[leg])
+        self.ca, self.cb = aA.curves[leg][joint], aB.curves[leg][joint]
+        rotary = aA.gait.robot.joints[joint].kind == "rotary"
+        a0 = self.ca.evaluate(np.array([self.da]))[0][0]
+        b0 = self.cb.evaluate(np.array([self.db]))[0][0]
+        self.b_turn = 2 * math.pi * flight_turns(a0, b0) if rotary else 0.0
+        self.a0 = a0
+        # dθ/ds is smooth between the shapes' knots: sample densely and at every knot
+        knots = [(u - self.da) / (1 - self.da) for u in self.ca.starts if self.da < 1 and self.da <= u < 1]
+        knots += [(u - self.db) / (1 - self.db) for u in self.cb.starts if self.db < 1 and self.db <= u < 1]
+        grid = np.unique(np.concatenate([np.linspace(0.0, 1.0, FLIGHT_SPEED_SAMPLES), np.clip(knots, 0, 1),
+                                         np.clip(np.array(knots) - 1e-12, 0, 1)]))
+        self.peak_rate = float(np.abs(self.evaluate(grid)[1]).max())
+
+    def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """θ(s) (relative to A's curve at liftoff, unwrapped) and dθ/ds."""
+        ua = self.da + s * (1 - self.da)
+        ub = self.db + s * (1 - self.db)
+        a, da = self.ca.evaluate(ua)
+        b, db = self.cb.evaluate(ub)
+        b = b + self.b_turn
+        theta = (1 - s) * a + s * b
+        dtheta = b - a + (1 - s) * da * (1 - self.da) + s * db * (1 - self.db)
+        return theta, dtheta
+
+
 def _plan(ta: TransitionAnalysis, s: LegSwitch) -> LegPlan:
     A, a0, TA, B, b0, TB = _a_b(ta)
     i = s.leg
     fa = float((1 - A.duties[i]) * TA)
     fb = float((1 - B.duties[i]) * TB)
-    shifts = []
+    shifts, offsets, profiles = [], [], []
     for j, joint in enumerate(ta.transition.robot.joints):
-        end_a = _angle_a(ta, i, j, s)
-        tb = np.array([float(s.end)])
-        th_b = gait_angles(ta.target, i, j, b0, TB, tb)[0][0]
+        held = _angle_a(ta, i, j, s)
+        th_b = gait_angles(ta.target, i, j, b0, TB, np.array([float(s.end)]))[0][0]
+        rotary = joint.kind == "rotary"
         if s.kind == "flight":
-            # B's flight starts at t2 - fb; align B's revolutions with A at the liftoff
-            th_b_start = gait_angles(ta.target, i, j, b0, TB, np.array([float(s.end) - fb]))[0][0]
-            gap = end_a - th_b_start
+            prof = FlightProfile(ta.source, ta.target, i, j)
+            # the profile is in A's curve coordinates; `offset` moves it to the table's turns
+            offset = 2 * math.pi * round((held - prof.a0) / (2 * math.pi)) if rotary else 0.0
+            end = prof.evaluate(np.array([1.0]))[0][0] + offset
+            profiles.append(prof)
+            offsets.append(offset)
         else:
-            gap = end_a - th_b
-        shift = 2 * math.pi * round(gap / (2 * math.pi)) if joint.kind == "rotary" else 0.0
-        shifts.append(shift)
-    return LegPlan(s, fa, fb, shifts, _ratio(B, TB, s))
+            end = held
+            profiles.append(None)
+            offsets.append(0.0)
+        shifts.append(2 * math.pi * round((end - th_b) / (2 * math.pi)) if rotary else 0.0)
+    plan = LegPlan(s, fa, fb, shifts, _ratio(B, TB, s))
+    plan.profiles, plan.offsets = profiles, offsets
+    return plan
 
 
 def _angle_a(ta: TransitionAnalysis, i: int, j: int, s: LegSwitch) -> float:
@@ -260,22 +310,16 @@ def _angle_a(ta: TransitionAnalysis, i: int, j: int, s: LegSwitch) -> float:
 
 
 def _flight(ta: TransitionAnalysis, plan: LegPlan, j: int, times: np.ndarray):
-    A, a0, TA, B, b0, TB = _a_b(ta)
     s = plan.switch
     t1, t2 = float(s.start), float(s.end)
     length = t2 - t1
+    prof = plan.profiles[j]
     if length <= 0:
-        th, _ = gait_angles(ta.target, s.leg, j, b0, TB, np.full_like(times, t2))
-        return th + plan.b_shift[j], np.zeros_like(times)
+        th, _ = prof.evaluate(np.ones_like(times))
+        return th + plan.offsets[j], np.zeros_like(times)
     frac = np.clip((times - t1) / length, 0.0, 1.0)
-    ta_times = t1 + frac * plan.flight_a
-    tb_times = t2 - (1 - frac) * plan.flight_b
-    tha, va = gait_angles(ta.source, s.leg, j, a0, TA, ta_times)
-    thb, vb = gait_angles(ta.target, s.leg, j, b0, TB, tb_times)
-    thb = thb + plan.b_shift[j]
-    theta = (1 - frac) * tha + frac * thb
-    dtheta_ds = thb - tha + (1 - frac) * va * plan.flight_a + frac * vb * plan.flight_b
-    return theta, dtheta_ds / length
+    theta, dtheta_ds = prof.evaluate(frac)
+    return theta + plan.offsets[j], dtheta_ds / length
 
 
 def _check_flight_speeds(ta: TransitionAnalysis) -> None:
@@ -284,12 +328,10 @@ def _check_flight_speeds(ta: TransitionAnalysis) -> None:
         s = plan.switch
         if s.kind != "flight" or s.end <= s.start:
             continue
-        times = np.linspace(float(s.start), float(s.end), FLIGHT_SPEED_SAMPLES)
         for j, joint in enumerate(robot.joints):
             if joint.max_speed is None:
                 continue
-            _, vel = _flight(ta, plan, j, times)
-            peak = float(np.abs(vel).max())
+            peak = plan.profiles[j].peak_rate / float(s.end - s.start)
             if peak > joint.max_speed * (1 + 1e-9):
                 ta.diagnostics.append(diag(
                     "G409", f"leg {robot.legs[s.leg].id}'s retimed flight reaches {peak:.4g} rad/s on joint "

@@ -37,7 +37,7 @@ from .analysis import GaitAnalysis
 from .model import Gait, Robot
 from .rules import AllOf, AnyOf, Compare, Evaluator, Not, Rule
 from .stance import sweep
-from .timeline import FLIGHT_SPEED_SAMPLES, gait_angles, stance_pieces_in_time
+from .timeline import FlightProfile, gait_angles, stance_pieces_in_time
 
 DEFAULT_MAX_CYCLES = 3
 MAX_MAX_CYCLES = 8
@@ -92,31 +92,29 @@ def is_monotone(rule: Rule) -> bool:
 
 
 def matched_period(A: Gait, B: Gait, aA: GaitAnalysis, aB: GaitAnalysis, speed_match: bool) -> tuple[Fraction, bool]:
-    if speed_match and aA.ground_speed and aB.ground_speed:
-        return B.period * aB.ground_speed / aA.ground_speed, True
+    """B's period after ground-speed matching (eq. 9): T_B' = T_B·|γ_B|/|γ_A|.
+
+    Speeds are compared in magnitude (climbing down matches climbing up at the same pace);
+    without strides, or with a zero speed, B keeps its own period."""
+    gA, gB = aA.ground_speed, aB.ground_speed
+    if speed_match and gA and gB:
+        return B.period * abs(gB) / abs(gA), True
     return B.period, False
 
 
-def _min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) -> list[float]:
-    """Per leg, the shortest retimed flight that keeps every joint within its max speed."""
-    A, B, robot = aA.gait, aB.gait, aA.gait.robot
+def _min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) -> list[Fraction]:
+    """Per leg, the shortest retimed flight (s, exact) that keeps every joint within its max
+    speed: the flight profile's peak rate over the joint's limit (`timeline.FlightProfile`,
+    the same computation the checker uses)."""
+    robot = aA.gait.robot
     out = []
-    s = np.linspace(0.0, 1.0, FLIGHT_SPEED_SAMPLES)
     for i in range(len(robot.legs)):
-        need = 0.0
+        need = Fraction(0)
         for j, joint in enumerate(robot.joints):
             if joint.max_speed is None or not aA.curves or not aB.curves:
                 continue
-            fa = float((1 - A.duties[i]) * A.period)
-            fb = float((1 - B.duties[i]) * TB)
-            t_lift = float((A.offsets[i] + A.duties[i]) * A.period)
-            t_td = float((B.offsets[i] + 1) * TB)
-            tha, va = gait_angles(aA, i, j, Fraction(0), A.period, t_lift + s * fa)
-            thb, vb = gait_angles(aB, i, j, Fraction(0), TB, t_td - (1 - s) * fb)
-            if joint.kind == "rotary":
-                thb = thb + 2 * math.pi * round((tha[0] - thb[0]) / (2 * math.pi))
-            dth = thb - tha + (1 - s) * va * fa + s * vb * fb
-            need = max(need, float(np.abs(dth).max()) / joint.max_speed)
+            prof = FlightProfile(aA, aB, i, j)
+            need = max(need, Fraction(prof.peak_rate) / Fraction(joint.max_speed) * Fraction(1 + 2e-9))
         out.append(need)
     return out
 
@@ -176,6 +174,7 @@ class _Problem:
         self.monotone = is_monotone(rule)
         self.ev = Evaluator(rule, self.robot.positions, self.robot.com)
         self.valid_cache: dict[int, bool] = {}
+        self.ratio_cache: dict[tuple[int, int], Fraction] = {}
         self.lut = (np.array([self.ev.holds(m) for m in range(1 << n)], dtype=bool)
                     if n <= LUT_LEGS else None)
         lift_phase = [(o + d) % 1 for o, d in zip(A.offsets, A.duties)]
@@ -203,8 +202,7 @@ class _Problem:
         tick = lambda x: int(x * Q)  # exact: Q clears every denominator above
         self.tA, self.tB = tick(TA), tick(TB)
         self.horizon = tick((K + 2) * TA) + 2 * self.tB
-        self.min_flight = [math.ceil(Fraction(x).limit_denominator(10**9) * Q)
-                           for x in _min_flight_times(aA, aB, TB)]
+        self.min_flight = [math.ceil(x * Q) for x in _min_flight_times(aA, aB, TB)]
         self.nominal_b = [tick((1 - d) * TB) for d in B.duties]
         self.liftoffs = [[] if A.duties[i] >= 1 else [tick((lift_phase[i] + k) * TA) for k in range(K)]
                          for i in range(n)]
@@ -244,27 +242,38 @@ class _Problem:
         return v
 
     def ratio(self, leg: int, flight: int) -> Fraction:
-        nominal = self.nominal_b[leg]
-        if nominal <= 0:
-            return Fraction(1)
-        return min(Fraction(1), Fraction(flight, nominal))
+        key = (leg, flight)
+        r = self.ratio_cache.get(key)
+        if r is None:
+            nominal = self.nominal_b[leg]
+            r = Fraction(1) if nominal <= 0 or flight >= nominal else Fraction(flight, nominal)
+            self.ratio_cache[key] = r
+        return r
 
     def shifts(self) -> list[int]:
-        """Candidate shifts of B in [0, T_B') ticks, deterministic and sorted."""
+        """Candidate shifts of B in [0, T_B') ticks, deterministic and sorted.
+
+        Between two shifts at which some B event coincides with an A event, the order of
+        all events is fixed, so each combination's validity is too; at the coincidence
+        itself the sequence of stance sets is a subsequence of either neighbour's, so it is
+        valid whenever a neighbour is. Within such a regime every flight lengthens with the
+        shift: the min ratio rises and the duration grows, so the best shift of a regime is
+        its right end (a coincidence) or, once every flight reaches its nominal length, the
+        shift where the last one does (a saturation point). Both kinds are candidates,
+        plus a uniform grid as a safety net."""
         tB = self.tB
         betas = set()
         for i in range(self.n):
             betas.add(int((self.B.offsets[i] % 1) * self.TB * self.Q))
             betas.add(int(((self.B.offsets[i] + self.B.duties[i]) % 1) * self.TB * self.Q))
         cands = {(t - b) % tB for t in self.a_events for b in betas}
+        for i in range(self.n):
+            td = int((self.B.offsets[i] % 1) * self.TB * self.Q)
+            for t1 in self.liftoffs[i]:
+                cands.add((t1 + self.nominal_b[i] - td) % tB)
+                cands.add((t1 + max(self.min_flight[i], 1) - td) % tB)
         cands |= {tB * k // GRID for k in range(GRID)}
-        ordered = sorted(cands)
-        out = set(ordered)
-        for x, y in zip(ordered, ordered[1:] + [ordered[0] + tB]):
-            eps = min((y - x) // 2, tB // 1000)
-            if eps > 0:
-                out.add((y - eps) % tB)
-        return sorted(out)
+        return sorted(cands)
 
 
 def _options(p: _Problem, shift: int) -> list[list[Option]]:
@@ -291,19 +300,24 @@ def _options(p: _Problem, shift: int) -> list[list[Option]]:
     return out
 
 
-def _evaluate_shift(p: _Problem, shift: int, best: tuple | None):
+def _bounds(opts: list[list[Option]]) -> tuple[Fraction, int]:
+    """Upper bound on the min ratio and lower bound on the duration of any combination."""
+    ub = min(max(o.ratio for o in leg) for leg in opts)
+    # each leg's own shortest switch; and the latest earliest-end minus the earliest
+    # latest-start (some leg has started by then)
+    lb = max(max(min(o.end - o.start for o in leg) for leg in opts),
+             max(min(o.end for o in leg) for leg in opts) - min(max(o.start for o in leg) for leg in opts))
+    return ub, lb
+
+
+def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[Option]] | None = None):
     """Best (ratio, -duration, shift, options, start) at this shift, and a near miss."""
-    opts = _options(p, shift)
+    opts = opts if opts is not None else _options(p, shift)
     if any(not o for o in opts):
         return None, None
-    ub = min(max(o.ratio for o in leg) for leg in opts)
-    if best is not None:
-        if ub < best[0]:
-            return None, None
-        # every combination lasts at least as long as each leg's own shortest switch
-        lb = max(min(o.end - o.start for o in leg) for leg in opts)
-        if ub == best[0] and -lb < best[1]:
-            return None, None
+    ub, lb = _bounds(opts)
+    if best is not None and (ub < best[0] or (ub == best[0] and -lb < best[1])):
+        return None, None
     end = max(o.end for leg in opts for o in leg)
     events = {0, end}
     events.update(x for x in p.a_events if x <= end)
@@ -343,10 +357,14 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None):
     weights = [np.uint64(1) << np.uint64(i) for i in range(p.n)]
     full = (1 << p.n) - 1
 
+    rank = {r: k for k, r in enumerate(sorted({o.ratio for leg in opts for o in leg}))}
+    leg_ranks = [[rank[o.ratio] for o in leg] for leg in opts]
+
     def feasible(threshold: Fraction):
+        t = rank[threshold]
         allowed = []
         for i in range(p.n):
-            idx = [k for k, o in enumerate(opts[i]) if o.ratio >= threshold]
+            idx = [k for k, r in enumerate(leg_ranks[i]) if r >= t]
             if p.monotone:
                 seen, keep = set(), []
                 for k in idx:  # per liftoff, the earliest qualifying touchdown dominates
@@ -407,11 +425,10 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None):
             return None, _near_miss(p, opts, b_pieces, end)
     _, choices = found
     # lexicographic best: highest min ratio, then shortest duration, then fewest pauses
-    rank = {r: k for k, r in enumerate(sorted({o.ratio for leg in opts for o in leg}))}
     cols_rank, cols_start, cols_end, cols_pause = [], [], [], []
     for i in range(p.n):
         col = choices[:, i]
-        cols_rank.append(np.array([rank[o.ratio] for o in opts[i]])[col])
+        cols_rank.append(np.array(leg_ranks[i])[col])
         cols_start.append(np.array([o.start for o in opts[i]], dtype=object)[col])
         cols_end.append(np.array([o.end for o in opts[i]], dtype=object)[col])
         cols_pause.append(np.array([o.kind == "pause" for o in opts[i]])[col])
@@ -441,7 +458,7 @@ def _valid_rows(p: _Problem, masks: np.ndarray) -> np.ndarray:
 
 
 def _order_ok(p: _Problem, opts, choice: np.ndarray) -> np.ndarray:
-    starts = np.array([[opts[i][int(k)].start for i, k in enumerate(row)] for row in choice], dtype=float)
+    starts = np.stack([np.array([float(o.start) for o in opts[i]])[choice[:, i]] for i in range(p.n)], axis=1)
     ok = np.ones(len(choice), dtype=bool)
     for g1, g2 in zip(p.order, p.order[1:]):
         ok &= starts[:, g1].max(axis=1) <= starts[:, g2].min(axis=1)
@@ -495,9 +512,18 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     best = None
     near = None
     tried = 0
+    # most promising shifts first (highest ratio bound, then shortest duration bound), so
+    # the bounds prune the rest
+    ranked = []
     for shift in p.shifts():
+        opts = _options(p, shift)
+        if all(opts):
+            ub, lb = _bounds(opts)
+            ranked.append((-ub, lb, shift, opts))
+    ranked.sort(key=lambda x: (x[0], x[1], x[2]))
+    for _, _, shift, opts in ranked:
         tried += 1
-        res, miss = _evaluate_shift(p, shift, best)
+        res, miss = _evaluate_shift(p, shift, best, opts)
         if res is not None and (best is None or (res[0], res[1]) > (best[0], best[1])):
             best = res
         if miss is not None and (near is None or miss[0] < near[0]):
@@ -630,7 +656,7 @@ def _file_of(res, display: str) -> Path | None:
 
 
 def generate(res, a_name: str, b_name: str, out_path: Path, *, speed_match: bool, max_cycles: int,
-             order: str | None, allow_pause: bool = True) -> tuple[str, Found]:
+             order: str | None, allow_pause: bool = True, name: str | None = None) -> tuple[str, Found]:
     """Search A -> B and return the transition file's text (imports relative to out_path)."""
     aA, aB = res.gaits[a_name], res.gaits[b_name]
     found = search(aA, aB, speed_match=speed_match, max_cycles=max_cycles, allow_pause=allow_pause,
@@ -640,7 +666,7 @@ def generate(res, a_name: str, b_name: str, out_path: Path, *, speed_match: bool
         imp = _import_path(g.source, _file_of(res, g.source), out_path)
         if imp not in imports:
             imports.append(imp)
-    return transition_source(found, f"{a_name}_to_{b_name}", imports), found
+    return transition_source(found, name or f"{a_name}_to_{b_name}", imports), found
 
 
 def recheck(text: str, out_path: Path):
@@ -660,7 +686,7 @@ def recheck(text: str, out_path: Path):
 
 
 def run_transition_cli(*, a, b, from_, to, out, fmt, all_dir, speed_match, max_cycles, order,
-                       include_dynamic, jobs) -> int:
+                       include_dynamic, jobs, name=None, allow_pause=True) -> int:
     import json
 
     from .api import check
@@ -684,10 +710,11 @@ def run_transition_cli(*, a, b, from_, to, out, fmt, all_dir, speed_match, max_c
     b_name = _pick(res, roots[-1], to, "--to", b)
     if a_name == b_name:
         raise UsageError(f"source and target are the same gait ({a_name}); give --from and --to")
-    out_path = Path(out) if out is not None else Path(f"{a_name}_to_{b_name}.gait")
+    name = name or f"{a_name}_to_{b_name}"
+    out_path = Path(out) if out is not None else Path(f"{name}.gait")
     try:
         text, found = generate(res, a_name, b_name, out_path, speed_match=speed_match, max_cycles=max_cycles,
-                               order=order)
+                               order=order, name=name, allow_pause=allow_pause)
     except NoTransition as e:
         msg = f"no transition from {a_name!r} to {b_name!r}: {e.reason}"
         hint = f"best near miss: {e.near_miss}" if e.near_miss else None
@@ -700,7 +727,6 @@ def run_transition_cli(*, a, b, from_, to, out, fmt, all_dir, speed_match, max_c
                 _echo(f"  {hint}", err=True)
         return 1
     checked = recheck(text, out_path)
-    name = f"{a_name}_to_{b_name}"
     ta = checked.transitions.get(name)
     if checked.errors or ta is None or not ta.ok:
         for d in checked.diagnostics:
@@ -714,7 +740,7 @@ def run_transition_cli(*, a, b, from_, to, out, fmt, all_dir, speed_match, max_c
     else:
         _echo(f"wrote {out_path}: {a_name} -> {b_name}, ratio {float(found.ratio):.4g}, "
               f"duration {float(found.duration):.4g} s")
-        _echo(transition_text(ta))
+        _echo(transition_text(ta).replace(ta.transition.source, str(out_path)))
     return 0
 
 
@@ -770,33 +796,52 @@ def run_all(all_dir: str, out, *, speed_match: bool, max_cycles: int, include_dy
     else:
         _WORKER["res"] = res
         results = [_worker_pair(t) for t in tasks]
-    outputs = []
-    rows = []
+    # stage every generated file beside its destination, re-check them all with the
+    # independent checker, and move only those that pass into place
+    out_dir.mkdir(parents=True, exist_ok=True)
+    staged = {}
     for (a_name, b_name, text, ratio, duration, why), task in zip(results, tasks):
         if text is not None:
-            outputs.append((Path(task[2]), text.encode("utf-8")))
-            rows.append(f"| {a_name} | {b_name} | {ratio:.4g} | {duration:.4g} | |")
-        else:
-            rows.append(f"| {a_name} | {b_name} | — | — | {why} |")
+            tmp = out_dir / f".{a_name}_to_{b_name}.staged.gait"
+            tmp.write_text(text, encoding="utf-8")
+            staged[f"{a_name}_to_{b_name}"] = (tmp, Path(task[2]))
+    failed: dict[str, str] = {}
+    try:
+        if staged:
+            again = check([str(t) for t, _ in staged.values()])
+            for d in again.errors:
+                _echo(format_text(d, again.sources), err=True)
+            for name, (tmp, final) in staged.items():
+                ta = again.transitions.get(name)
+                errs = [d.message for d in again.errors if d.span and d.span.file == str(tmp)]
+                if ta is None or not ta.ok or errs:
+                    failed[name] = errs[0] if errs else "did not re-check valid"
+        rows = []
+        written = 0
+        for (a_name, b_name, text, ratio, duration, why), task in zip(results, tasks):
+            name = f"{a_name}_to_{b_name}"
+            if text is not None and name not in failed:
+                tmp, final = staged[name]
+                os.replace(tmp, final)
+                written += 1
+                rows.append(f"| {a_name} | {b_name} | {ratio:.4g} | {duration:.4g} | |")
+            elif text is not None:
+                rows.append(f"| {a_name} | {b_name} | — | — | generated but failed its re-check (a gaitc bug): "
+                            f"{failed[name]} |")
+            else:
+                rows.append(f"| {a_name} | {b_name} | — | — | {why} |")
+    finally:
+        for tmp, _ in staged.values():
+            if tmp.exists():
+                tmp.unlink()
     summary = ["# Transitions", "",
-               f"Generated by `gaitc transition --all {all_dir}` ({len(outputs)} of {len(tasks)} ordered pairs; "
-               f"max cycles {max_cycles}, ground-speed matching {'on' if speed_match else 'off'}).", "",
+               f"Generated by `gaitc transition --all {all_dir}`: {written} of {len(tasks)} ordered pairs "
+               f"(max cycles {max_cycles}, ground-speed matching {'on' if speed_match else 'off'}). "
+               "Every file re-checked valid with the independent checker before it was written.", "",
                "| from | to | recirculation ratio | duration s | why none |", "|---|---|---|---|---|", *rows, ""]
-    outputs.append((out_dir / "SUMMARY.md", "\n".join(summary).encode("utf-8")))
-    write_all(outputs)
-    # every written transition is re-checked by the independent checker
-    written = [str(p) for p, _ in outputs if p.suffix == ".gait"]
-    bad = 0
-    if written:
-        again = check(written)
-        for name, ta in again.transitions.items():
-            if not ta.ok:
-                bad += 1
-                _echo(f"gaitc: generated {name} does not re-check valid", err=True)
-        for d in again.errors:
-            _echo(format_text(d, again.sources), err=True)
-        bad += len(again.errors)
+    write_all([(out_dir / "SUMMARY.md", "\n".join(summary).encode("utf-8"))])
+    bad = len(failed)
     _echo("\n".join(summary[4:]))
-    _echo(f"{len(outputs) - 1} transitions written to {out_dir} for {len(tasks)} ordered pairs in "
+    _echo(f"{written} transitions written to {out_dir} for {len(tasks)} ordered pairs in "
           f"{time.perf_counter() - t0:.1f} s ({workers} worker{'s' * (workers > 1)})")
     return 1 if bad else 0
