@@ -1,0 +1,594 @@
+#!/usr/bin/env python
+"""gaitc benchmarks: every row is a ratio against a baseline measured in the same run.
+
+    python benchmarks/run.py [--quick] [--json OUT.json]
+
+Prints a table and writes JSON (default benchmarks/results.json) with the machine it ran on.
+Rows (see benchmarks/README.md for what each measures and why the baseline is fair):
+
+  cli          `gaitc check validity gaits/rhex/tripod.gait`, median wall time, against
+               `python -c "import numpy, lark, pydantic, typer"`            target ≤ 1.5×
+  stance       exact `stance_intervals` on random 6–24-leg gaits, against sampling each gait
+               at 10,000 phases with numpy                                  target < 1×
+  table        `table_of` samples/s for a 6-leg, 2-joint gait at 100,000 samples, against one
+               vectorised numpy expression of the same shapes                target ≤ 2×
+  transition   `transition.search` per ordered pair of a library; on random 4-leg pairs against
+               a plain 12-shift grid search (objective must be at least as good) target ≥ 100×
+  scaling      search time vs legs (6, 8, 12, 24) and max_cycles (1..4)     (reported only)
+  player       µs per `gaitdsl.runtime.Player.step` at 1 kHz against reading one numpy table row
+
+Timing targets are never asserted by the tests (machines are noisy); `met` in the JSON says
+whether this run met them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import math
+import os
+import platform
+import random
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from fractions import Fraction as F
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+import gaitdsl  # noqa: E402
+from gaitdsl.api import table_of  # noqa: E402
+from gaitdsl.stance import stance_intervals, sweep  # noqa: E402
+
+
+# ----------------------------------------------------------------------------- helpers
+
+def machine() -> dict:
+    cpu = platform.processor() or ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "platform": platform.platform(),
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+    }
+
+
+def source_state() -> dict:
+    """The commit measured, and whether the working tree had uncommitted changes."""
+    def git(*a):
+        r = subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True)
+        return r.stdout.strip() if r.returncode == 0 else None
+    status = git("status", "--porcelain", "--untracked-files=no")
+    return {"commit": git("rev-parse", "HEAD"), "dirty": bool(status) if status is not None else None,
+            "modified": status.splitlines() if status else []}
+
+
+def best_of(fn, repeat: int) -> float:
+    """Minimum wall time of `repeat` calls (the least disturbed by a noisy machine)."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def row(name, what, value, unit, baseline, baseline_unit, ratio, target, met, **extra) -> dict:
+    return {"name": name, "what": what, "value": value, "unit": unit, "baseline": baseline,
+            "baseline_unit": baseline_unit, "ratio": ratio, "target": target, "met": met, **extra}
+
+
+# ----------------------------------------------------------------------------- 1. CLI latency
+
+def bench_cli(quick: bool) -> dict:
+    runs = 3 if quick else 9
+    gait = ROOT / "gaits" / "rhex" / "tripod.gait"
+    env = dict(os.environ)
+    env.pop("GAITC_DEBUG", None)
+    cli = [sys.executable, "-m", "gaitdsl.cli", "check", "validity", str(gait)]
+    base = [sys.executable, "-c", "import numpy, lark, pydantic, typer"]
+
+    def wall(cmd):
+        t0 = time.perf_counter()
+        r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
+        dt = time.perf_counter() - t0
+        if r.returncode != 0:
+            raise RuntimeError(f"{cmd} failed ({r.returncode}): {r.stderr.strip()}")
+        return dt
+
+    wall(cli), wall(base)  # warm the file cache and .pyc files
+    t_cli, t_base = [], []
+    for _ in range(runs):  # interleaved, so slow phases of a noisy machine hit both
+        t_cli.append(wall(cli))
+        t_base.append(wall(base))
+    m_cli, m_base = statistics.median(t_cli), statistics.median(t_base)
+    ratio = m_cli / m_base
+    return row("cli", "gaitc check validity tripod.gait (median wall)", m_cli * 1e3, "ms",
+               m_base * 1e3, "ms (import numpy, lark, pydantic, typer)", ratio, "<= 1.5x", ratio <= 1.5,
+               runs=runs, cli_ms=[round(t * 1e3, 1) for t in t_cli], baseline_ms=[round(t * 1e3, 1) for t in t_base])
+
+
+# ----------------------------------------------------------------------------- 2. stance analysis
+
+def random_gaits(count: int, seed: int = 1):
+    rng = random.Random(seed)
+    out = []
+    for _ in range(count):
+        n = rng.randint(6, 24)
+        den = rng.choice([20, 100, 360, 1000, 997])
+        offs = [F(rng.randrange(-den, 2 * den), den) for _ in range(n)]  # any number, taken mod 1
+        duties = [F(rng.randint(0, den), den) for _ in range(n)]  # includes 0 and 1
+        out.append((offs, duties))
+    return out
+
+
+def bench_stance(quick: bool) -> dict:
+    count = 40 if quick else 10_000
+    phases_n = 10_000
+    gaits = random_gaits(count)
+    floats = [(np.array([float(o) for o in offs]), np.array([float(d) for d in duties])) for offs, duties in gaits]
+
+    def exact():
+        mins = []
+        for offs, duties in gaits:
+            ivs = stance_intervals(offs, duties)
+            mins.append(min(iv.mask.bit_count() for iv in ivs))
+        return mins
+
+    phases = np.arange(phases_n) / phases_n
+
+    def sampled():
+        mins = []
+        for offs, duties in floats:
+            stance = (phases[:, None] - offs[None, :]) % 1.0 < duties[None, :]
+            mins.append(int(stance.sum(axis=1).min()))
+        return mins
+
+    t_exact = best_of(exact, 1)
+    t_sample = best_of(sampled, 1)
+    m_exact, m_sample = exact(), sampled()
+    disagree = sum(a != b for a, b in zip(m_exact, m_sample))
+    ratio = t_exact / t_sample
+    return row("stance", f"exact stance_intervals, {count} random 6-24-leg gaits", t_exact / count * 1e6,
+               "us/gait", t_sample / count * 1e6, f"us/gait (numpy, {phases_n} phases)", ratio, "< 1x",
+               ratio < 1, gaits=count, sampled_min_count_wrong=disagree)
+
+
+# ----------------------------------------------------------------------------- 3. table compile
+
+TABLE_GAIT = """robot bench {
+    leg 1
+    leg 2
+    leg 3
+    leg 4
+    leg 5
+    leg 6
+    joint hip rotary
+    joint knee limited(-60 deg, 60 deg)
+    valid when stance >= 3
+}
+
+gait walk on bench {
+    period 0.5 s
+    offset 0 0.5 0 0.5 0 0.5
+    duty 0.63
+    shape hip = buehler(sweep 40 deg, center -10 deg)
+    shape knee = keyframes linear {
+        stance 0: 0 deg
+        stance 1: 20 deg
+        flight 0.5: 45 deg
+    }
+}
+"""
+
+
+def numpy_table(offs, duty, sweep_rad, center, knots_u, knots_r, samples):
+    """The same shapes as TABLE_GAIT, as one vectorised numpy expression per joint (floats)."""
+    phi = np.arange(samples)[:, None] / samples
+    u = (phi - offs[None, :]) % 1.0
+    wrapped = phi < offs[None, :]
+    st = u < duty
+    lo = center - sweep_rad / 2
+    flight_rate = (2 * math.pi - sweep_rad) / (1 - duty)
+    hip = np.where(st, lo + sweep_rad / duty * u, lo + sweep_rad + flight_rate * (u - duty)) - 2 * math.pi * wrapped
+    dhip = np.where(st, sweep_rad / duty, flight_rate)
+    knee = np.interp(u, knots_u, knots_r, period=1.0)
+    slopes = np.diff(np.append(knots_r, knots_r[0])) / np.diff(np.append(knots_u, knots_u[0] + 1))
+    dknee = slopes[np.searchsorted(knots_u, u, side="right") - 1]
+    return hip, dhip, knee, dknee, st.astype(np.uint8)
+
+
+def bench_table(quick: bool, tmp: Path) -> dict:
+    samples = 10_000 if quick else 100_000
+    p = tmp / "table_bench.gait"
+    p.write_text(TABLE_GAIT)
+    res = gaitdsl.check([str(p)])
+    if res.errors:
+        raise RuntimeError([d.message for d in res.errors])
+    repeat = 3 if quick else 5
+    t_gaitc = best_of(lambda: table_of(res, "walk", samples), repeat)
+    offs = np.array([0, 0.5, 0, 0.5, 0, 0.5])
+    d = 0.63
+    ku = np.array([0.0, d, d + 0.5 * (1 - d)])
+    kr = np.radians([0.0, 20.0, 45.0])
+    t_numpy = best_of(lambda: numpy_table(offs, d, math.radians(40), math.radians(-10), ku, kr, samples), repeat)
+    # the baseline computes the same thing (up to float rounding at knots)
+    tab = table_of(res, "walk", samples)
+    hip, dhip, knee, dknee, contact = numpy_table(offs, d, math.radians(40), math.radians(-10), ku, kr, samples)
+    agree = bool(np.allclose(tab.position[:, :, 0], hip, atol=1e-6) and np.allclose(tab.position[:, :, 1], knee, atol=1e-6))
+    ratio = t_gaitc / t_numpy
+    return row("table", f"table_of 6 legs x 2 joints, {samples} samples", samples / t_gaitc, "samples/s",
+               samples / t_numpy, "samples/s (one numpy expression)", ratio, "<= 2x", ratio <= 2,
+               samples=samples, gaitc_ms=t_gaitc * 1e3, numpy_ms=t_numpy * 1e3, positions_agree=agree)
+
+
+# ----------------------------------------------------------------------------- 4. transitions
+
+def grid_best(aA, aB, TB, K=2, shifts=12):
+    """Copy of tests/test_transitions.py::_grid_best (kept in step with it): a plain brute force
+    over shifts on a 12-point grid, every leg's liftoff cycle (K of them) and first or second
+    touchdown after it, validity from exact stance pieces. Returns the best (ratio, -duration)."""
+    from gaitdsl.rules import Evaluator
+    from gaitdsl.timeline import stance_pieces_in_time
+
+    A, B = aA.gait, aB.gait
+    robot = A.robot
+    n = len(robot.legs)
+    ev = Evaluator(robot.rule, robot.positions, robot.com)
+    best = None
+    for k in range(shifts):
+        shift = TB * k / shifts
+        b0 = -shift / TB
+        per_leg = []
+        for i in range(n):
+            opts = []
+            for c in range(K):
+                t1 = ((A.offsets[i] + A.duties[i]) % 1 + c) * A.period
+                m = math.floor((t1 - shift) / TB - B.offsets[i])
+                tds = []
+                while len(tds) < 2:
+                    t2 = (B.offsets[i] + m) * TB + shift
+                    if t2 > t1:
+                        tds.append(t2)
+                    m += 1
+                opts += [(t1, t2) for t2 in tds]
+            per_leg.append(opts)
+        for combo in itertools.product(*per_leg):
+            end = max(t2 for _, t2 in combo)
+            pieces = []
+            for i, (t1, t2) in enumerate(combo):
+                pieces.append(stance_pieces_in_time(A, i, F(0), A.period, F(0), t1)
+                              + stance_pieces_in_time(B, i, b0, TB, t2, end))
+            if not all(ev.holds(iv.mask) for iv in sweep(pieces, F(0), end)):
+                continue
+            ratio = min(min(F(1), (t2 - t1) / ((1 - B.duties[i]) * TB)) for i, (t1, t2) in enumerate(combo))
+            duration = end - min(t1 for t1, _ in combo)
+            key = (ratio, -duration)
+            if best is None or key > best:
+                best = key
+    return best
+
+
+def random_pair_text(rng: random.Random, n: int) -> str:
+    """Like tests/test_transitions.py's gait_pairs + _write_pair (a random wave order, jittered;
+    duties 0.6-0.85; equal ground speeds)."""
+    legs = "\n".join(f"    leg {i + 1}" for i in range(n))
+    text = f"robot bot {{\n{legs}\n    valid when stance >= {max(1, n // 2)}\n}}\n"
+    for name in "AB":
+        per = rng.choice(["0.5", "0.8", "1", "1.2"])
+        order = list(range(n))
+        rng.shuffle(order)
+        offs = [float(F(order[i], n) + F(rng.randint(0, 5), 100)) for i in range(n)]
+        duty = [rng.randint(12, 17) / 20 for _ in range(n)]
+        stride = rng.choice(["0.1", "0.15", "0.2"])
+        strides = " ".join(str(F(stride) * F(d).limit_denominator(100)) for d in duty)
+        text += (f"gait {name} on bot {{ period {per} s offset {' '.join(map(str, offs))} "
+                 f"duty {' '.join(map(str, duty))} stride {strides} m }}\n")
+    return text
+
+
+def wave_pair_text(n: int) -> str:
+    """Two wave gaits on an n-leg robot: A back-to-front at duty 3/4, B front-to-back at duty 2/3."""
+    legs = "\n".join(f"    leg {i + 1}" for i in range(n))
+    text = f"robot wave{n} {{\n{legs}\n    valid when stance >= {n // 2}\n}}\n"
+    offA = " ".join(f"{i}/{n}" for i in range(n))
+    offB = " ".join(f"{(n - 1 - i) * 2 % n}/{n}" for i in range(n))
+    text += f"gait A on wave{n} {{ period 1 s offset {offA} duty 3/4 stride 0.075 m }}\n"
+    text += f"gait B on wave{n} {{ period 1.2 s offset {offB} duty 2/3 stride 0.08 m }}\n"
+    return text
+
+
+def library_for_transitions() -> tuple[str, str]:
+    rise = ROOT / "gaits" / "rise"
+    if rise.is_dir() and any(rise.glob("*.gait")):
+        return "@rise", "gaits/rise/ has gaits: using @rise"
+    why = "gaits/rise/ is empty" if rise.is_dir() else "gaits/rise/ does not exist"
+    return "@rhex", f"{why}: using @rhex"
+
+
+def bench_transitions(quick: bool, tmp: Path) -> tuple[dict, dict, dict]:
+    from gaitdsl.transition import DEFAULT_MAX_CYCLES, NoTransition, matched_period, search
+
+    # (a) every ordered pair of a library, search only
+    lib, lib_note = library_for_transitions()
+    res = gaitdsl.check([lib])
+    names = [n for n in res.reported if n in res.gaits and res.gaits[n].stance.valid and not res.gaits[n].stance.dynamic]
+    per_pair = []
+    ordered = list(itertools.permutations(names, 2))
+    lib_cycles = 1 if quick else DEFAULT_MAX_CYCLES  # --quick: two pairs, one cycle, to stay fast
+    for a, b in ordered[:2] if quick else ordered:
+        try:
+            t0 = time.perf_counter()
+            found = search(res.gaits[a], res.gaits[b], max_cycles=lib_cycles)
+            t = time.perf_counter() - t0
+            per_pair.append({"pair": f"{a}->{b}", "ms": t * 1e3, "ratio": float(found.ratio),
+                             "duration_s": float(found.duration)})
+        except NoTransition as e:
+            per_pair.append({"pair": f"{a}->{b}", "ms": None, "no_transition": e.reason})
+    timed = [p["ms"] for p in per_pair if p["ms"] is not None]
+    lib_row = row("transition_library", f"search per ordered pair of {lib} ({len(per_pair)} of {len(ordered)} pairs, max_cycles {lib_cycles})",
+                  statistics.median(timed) if timed else None, "ms/pair (median)", None, None, None,
+                  "(reported)", None, library=lib, note=lib_note, max_cycles=lib_cycles, pairs=per_pair,
+                  max_ms=max(timed) if timed else None, total_s=sum(timed) / 1e3)
+
+    # (b) against the grid on random 4-leg pairs (the grid is 4^n combinations per shift;
+    # --quick uses one 3-leg pair so it finishes in about a second)
+    n_pairs, n_legs = (1, 3) if quick else (12, 4)
+    rng = random.Random(7)
+    pairs = []
+    attempts = 0
+    while len(pairs) < n_pairs and attempts < 50 * n_pairs:
+        attempts += 1
+        p = tmp / f"pair{attempts}.gait"
+        p.write_text(random_pair_text(rng, n_legs))
+        r = gaitdsl.check([str(p)])
+        if r.errors or not (r.gaits["A"].stance.valid and r.gaits["B"].stance.valid):
+            continue
+        pairs.append(r)
+    t_search = t_grid = 0.0
+    better = worse = equal = both_none = 0
+    details = []
+    for r in pairs:
+        aA, aB = r.gaits["A"], r.gaits["B"]
+        TB, _ = matched_period(aA.gait, aB.gait, aA, aB, True)
+        t0 = time.perf_counter()
+        grid = grid_best(aA, aB, TB)
+        tg = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        try:
+            found = search(aA, aB, max_cycles=2)
+            key = (found.ratio, -found.duration)
+        except NoTransition:
+            key = None
+        ts = time.perf_counter() - t0
+        t_search += ts
+        t_grid += tg
+        if key is None and grid is None:
+            both_none += 1
+        elif grid is None or (key is not None and key > grid):
+            better += 1
+        elif key == grid:
+            equal += 1
+        else:
+            worse += 1
+        details.append({"search_ms": ts * 1e3, "grid_ms": tg * 1e3,
+                        "search": None if key is None else [float(key[0]), float(-key[1])],
+                        "grid": None if grid is None else [float(grid[0]), float(-grid[1])]})
+    speedup = t_grid / t_search if t_search else None
+    ok = speedup is not None and speedup >= 100 and worse == 0
+    grid_row = row("transition_vs_grid", f"search (max_cycles 2) vs 12-shift grid, {len(pairs)} random {n_legs}-leg pairs",
+                   t_search / max(len(pairs), 1) * 1e3, "ms/pair", t_grid / max(len(pairs), 1) * 1e3,
+                   "ms/pair (grid, K=2)", speedup, ">= 100x faster, objective >= grid", ok,
+                   speedup_is="grid time / search time", legs=n_legs, objective={"better": better, "equal": equal, "worse": worse,
+                                                                     "neither_found": both_none},
+                   pairs=details)
+
+    # (c) scaling with legs and cycles; each cell runs in a child process with a time limit
+    # (the search has no budget of its own), and once a leg count hits the limit its larger
+    # max_cycles are not tried (the search only grows with cycles)
+    legs_list = [6, 8] if quick else [6, 8, 12, 24]
+    cycles = [1, 2] if quick else [1, 2, 3, 4]
+    limit = 20.0 if quick else SCALING_LIMIT_S
+    grid = {}
+    for n in legs_list:
+        p = tmp / f"wave{n}.gait"
+        p.write_text(wave_pair_text(n))
+        r = gaitdsl.check([str(p)])
+        if r.errors or not (r.gaits["A"].stance.valid and r.gaits["B"].stance.valid):
+            raise RuntimeError(f"wave pair with {n} legs is not valid: {[d.message for d in r.errors]}")
+        stopped = False
+        for K in cycles:
+            cell = {"legs": n, "max_cycles": K, "ms": None, "outcome": f"not run (>{limit:.0f} s at fewer cycles)"}
+            if not stopped:
+                ms, outcome = _timed_search_child(str(p), K, limit)
+                cell.update(ms=ms, outcome=outcome)
+                stopped = ms is None
+            grid[f"{n}x{K}"] = cell
+    scale_row = row("transition_scaling", "search ms on wave-gait pairs, legs x max_cycles", None, "ms", None, None,
+                    None, "(reported)", None, legs=legs_list, cycles=cycles, cells=grid, limit_s=limit)
+    return lib_row, grid_row, scale_row
+
+
+SCALING_LIMIT_S = 60.0
+
+
+def _search_child(path: str, K: int, conn) -> None:
+    from gaitdsl.transition import NoTransition, search
+
+    r = gaitdsl.check([path])
+    t0 = time.perf_counter()
+    try:
+        found = search(r.gaits["A"], r.gaits["B"], max_cycles=K)
+        outcome = f"ratio {float(found.ratio):.3f}"
+    except NoTransition:
+        outcome = "no transition"
+    conn.send(((time.perf_counter() - t0) * 1e3, outcome))
+    conn.close()
+
+
+def _timed_search_child(path: str, K: int, limit: float) -> tuple[float | None, str]:
+    """(ms, outcome) of one search in a child process, or (None, 'timeout') past `limit` s."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+    recv, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_search_child, args=(path, K, send), daemon=True)
+    proc.start()
+    send.close()
+    try:
+        if recv.poll(limit + 5):  # + the child's own check() of the file
+            return recv.recv()
+        return None, f"timeout (> {limit:.0f} s)"
+    finally:
+        if proc.is_alive():
+            proc.terminate()
+        proc.join()
+
+
+# ----------------------------------------------------------------------------- 5. player
+
+def bench_player(quick: bool, tmp: Path) -> dict:
+    try:
+        from gaitdsl import runtime  # lazily: it may not exist yet
+    except ImportError:
+        return row("player", "Player.step at 1 kHz", None, "us/step", None, "us/row (numpy)", None, "(reported)",
+                   None, skipped="skipped: no gaitdsl.runtime")
+    p = tmp / "table_bench.gait"
+    p.write_text(TABLE_GAIT)
+    res = gaitdsl.check([str(p)])
+    table = table_of(res, "walk", 1000)
+    player = _make_player(runtime, res, tmp)
+    steps = 20_000 if quick else 200_000
+    dt = 1e-3
+
+    def play():
+        step = player.step
+        for _ in range(steps):
+            step(dt)
+
+    pos = table.position
+    S = len(pos)
+
+    def read_rows():
+        for k in range(steps):
+            pos[k % S]
+
+    t_play = best_of(play, 3)
+    t_rows = best_of(read_rows, 3)
+    ratio = t_play / t_rows
+    return row("player", "Player.step(1 ms) at 1 kHz", t_play / steps * 1e6, "us/step", t_rows / steps * 1e6,
+               "us/row (numpy table[k])", ratio, "(reported)", None, steps=steps)
+
+
+def _make_player(runtime, res, tmp: Path):
+    """A Player as a robot would build one: from the NPZ + JSON tables `gaitc compile` writes."""
+    out = tmp / "tables"
+    gaitdsl.compile_paths([str(tmp / "table_bench.gait")], out, ["npz", "json"], samples=1000)
+    lib = runtime.Library.load_dir(out)
+    return runtime.Player(lib, "walk")
+
+
+# ----------------------------------------------------------------------------- main
+
+def fmt(x, unit=""):
+    if x is None:
+        return "-"
+    if isinstance(x, float):
+        if abs(x) >= 1e5:
+            return f"{x:,.0f}"
+        return f"{x:.3g}" if abs(x) < 100 else f"{x:.0f}"
+    return str(x)
+
+
+def print_table(doc: dict) -> None:
+    m = doc["machine"]
+    print(f"gaitc benchmarks ({'quick' if doc['quick'] else 'full'}) on {m['cpu']}, {m['cores']} cores, "
+          f"Python {m['python']}, numpy {m['numpy']}")
+    lines = [("row", "value", "baseline", "ratio", "target", "met")]
+    for r in doc["rows"]:
+        if r.get("skipped"):
+            lines.append((r["name"], r["skipped"], "", "", "", ""))
+            continue
+        if r["name"] == "transition_scaling":
+            continue
+        val = f"{fmt(r['value'])} {r['unit']}" if r["value"] is not None else "-"
+        base = f"{fmt(r['baseline'])} {r['baseline_unit']}" if r["baseline"] is not None else "-"
+        ratio = f"{r['ratio']:.3g}x" if r["ratio"] is not None else "-"
+        met = {True: "yes", False: "NO", None: ""}[r["met"]]
+        lines.append((r["name"], val, base, ratio, r["target"], met))
+    widths = [max(len(str(l[i])) for l in lines) for i in range(6)]
+    for k, l in enumerate(lines):
+        print("  ".join(str(c).ljust(w) for c, w in zip(l, widths)).rstrip())
+        if k == 0:
+            print("  ".join("-" * w for w in widths))
+    for r in doc["rows"]:
+        if r["name"] == "transition_library":
+            print(f"\ntransition library: {r['note']}")
+            for p in r["pairs"]:
+                if p["ms"] is None:
+                    print(f"  {p['pair']}: no transition ({p['no_transition']})")
+                else:
+                    print(f"  {p['pair']}: {p['ms']:.1f} ms (ratio {p['ratio']:.3f}, {p['duration_s']:.3f} s)")
+        if r["name"] == "transition_vs_grid":
+            o = r["objective"]
+            print(f"search vs grid objective: {o['better']} better, {o['equal']} equal, {o['worse']} worse, "
+                  f"{o['neither_found']} where neither found one")
+        if r["name"] == "transition_scaling":
+            print("\nsearch ms (wave pairs)  " + "  ".join(f"K={k:<6}" for k in r["cycles"]))
+            for n in r["legs"]:
+                cells = [r["cells"][f"{n}x{k}"] for k in r["cycles"]]
+                print(f"  {n:>2} legs               " + "  ".join(
+                    (f"{c['ms']:<8.0f}" if c["ms"] is not None else ">limit  ") for c in cells))
+            print(f"  (a cell's search is stopped after {r['limit_s']:.0f} s; 'no transition' cells: "
+                  + ", ".join(k for k, c in r["cells"].items() if c["outcome"] == "no transition") + ")")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes (a few seconds); for tests")
+    ap.add_argument("--json", default=str(ROOT / "benchmarks" / "results.json"), help="where to write the results")
+    ap.add_argument("--only", action="append", help="run only these rows (cli, stance, table, transition, player)")
+    args = ap.parse_args(argv)
+    only = set(args.only or ["cli", "stance", "table", "transition", "player"])
+    rows = []
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        if "cli" in only:
+            rows.append(bench_cli(args.quick))
+        if "stance" in only:
+            rows.append(bench_stance(args.quick))
+        if "table" in only:
+            rows.append(bench_table(args.quick, tmp))
+        if "transition" in only:
+            rows.extend(bench_transitions(args.quick, tmp))
+        if "player" in only:
+            rows.append(bench_player(args.quick, tmp))
+    doc = {"gaitc_benchmarks": 1, "quick": args.quick, "machine": machine(), "gaitc_version": gaitdsl.__version__,
+           "source": source_state(),
+           "seconds": time.perf_counter() - t0, "rows": rows}
+    out = Path(args.json)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(doc, indent=2, default=str) + "\n")
+    print_table(doc)
+    print(f"\nwrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
