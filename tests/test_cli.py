@@ -383,7 +383,7 @@ ALL_FORMATS = ["-f", "json", "-f", "csv", "-f", "npz", "-f", "c", "-f", "yaml"]
 
 
 def _compile_all(tmp_path: Path, out: str, env=None) -> dict[str, str]:
-    p = run_gaitc("compile", "good.gait", "@rhex", "-o", out, *ALL_FORMATS, "--samples", "200",
+    p = run_gaitc("compile", "good.gait", "@rhex/tripod.gait", "@rhex/stair.gait", "-o", out, *ALL_FORMATS, "--samples", "200",
                   cwd=tmp_path, env=env)
     assert p.returncode == 0, p.stderr
     return {f.name: hashlib.sha256(f.read_bytes()).hexdigest() for f in sorted((tmp_path / out).iterdir())}
