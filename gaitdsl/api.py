@@ -88,6 +88,10 @@ def table_of(res: Result, name: str, samples: int = DEFAULT_SAMPLES) -> Table:
     return transition_table(res.transitions[name], samples)
 
 
+# Every output of a run is built in memory before any is written (so a failure writes
+# nothing); with all five formats that is about 200 bytes per table value.
+MAX_TABLE_VALUES = 2_000_000
+
 INVALIDITY = ("G320", "G407")  # what --allow-invalid lets through
 
 
@@ -105,6 +109,11 @@ def compile_outputs(res: Result, out_dir: Path, formats: list[str], samples: int
             raise UsageError(f"unknown format {f!r}; formats: {', '.join(FORMATS)}")
     if blocking_errors(res, allow_invalid):
         return []
+    values = sum(samples * _cells(res, name) for name in res.reported)
+    if values > MAX_TABLE_VALUES:
+        raise UsageError(f"the tables would hold {values:,} values (samples x legs x joints, over "
+                         f"{len(res.reported)} gait(s) and transition(s)); the limit per run is "
+                         f"{MAX_TABLE_VALUES:,}: lower --samples or compile fewer files at a time")
     outputs: list[tuple[Path, bytes]] = []
     for name in res.reported:
         table = table_of(res, name, samples)
@@ -112,6 +121,13 @@ def compile_outputs(res: Result, out_dir: Path, formats: list[str], samples: int
         for f in formats:
             outputs.append((out_dir / f"{name}.{EXTENSIONS[f]}", emit(f, report, table)))
     return outputs
+
+
+def _cells(res: Result, name: str) -> int:
+    """Table entries per sample of one gait or transition: legs x joints (at least one)."""
+    a = res.analysis(name)
+    robot = a.gait.robot if name in res.gaits else a.transition.robot
+    return len(robot.legs) * max(1, len(robot.joints))
 
 
 def _report(res: Result, name: str) -> dict:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import re
 import tempfile
 import zipfile
 from pathlib import Path
@@ -221,19 +222,60 @@ def emit(fmt: str, report: dict, t: Table) -> bytes:
 
 # ----------------------------------------------------------------- atomic writes
 
+_STALE = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[A-Za-z0-9_]+\.tmp$")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True
+    return True
+
+
+def remove_stale_temps(folder: Path) -> list[Path]:
+    """Delete `.NAME.PID.XXXX.tmp` files left in `folder` by runs that were killed (a SIGKILL
+    cannot be caught, so a killed run cannot clean up itself); a live run's temps are kept."""
+    removed = []
+    try:
+        entries = list(folder.iterdir())
+    except OSError:
+        return removed
+    for f in entries:
+        m = _STALE.match(f.name)
+        if m and int(m.group("pid")) != os.getpid() and not _alive(int(m.group("pid"))):
+            try:
+                f.unlink()
+                removed.append(f)
+            except OSError:
+                pass
+    return removed
+
+
 def write_all(outputs: list[tuple[Path, bytes]]) -> None:
-    """Write every (path, bytes) or none: temp files first, then renames."""
+    """Write every (path, bytes) or none: temp files first, then renames.
+
+    Temps are hidden, `.NAME.PID.XXXX.tmp`, beside their targets (a rename is atomic only
+    within one file system). A run that is killed between the two steps can leave them;
+    the next run into the same folder removes those whose process is gone."""
     temps: list[tuple[str, Path]] = []
+    for folder in sorted({path.parent for path, _ in outputs}):
+        remove_stale_temps(folder)
     try:
         for path, data in outputs:
             path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
             temps.append((tmp, path))
             with os.fdopen(fd, "wb") as fh:
                 fh.write(data)
                 fh.flush()
                 os.fsync(fh.fileno())
             os.chmod(tmp, 0o644)
+        for _, path in temps:  # what would make a rename fail, before the first rename
+            if path.is_dir():
+                raise IsADirectoryError(f"cannot write {path}: it is a folder")
         for tmp, path in temps:
             os.replace(tmp, path)
         temps = []

@@ -214,7 +214,10 @@ def _load_file(prog: Program, path: Path, display: str, stack: list[str], where:
 
 def _resolve_import(spec: str, importer: Path, importer_display: str) -> tuple[Path | None, str]:
     if spec.startswith("@"):
-        real = resolve_bundled(spec)
+        try:
+            real = resolve_bundled(spec)
+        except (OSError, ValueError):  # a library name too long for the OS, a NUL byte
+            real = None
         return real, spec
     target = importer.parent / spec
     bundled = _display_bundled(target) if _display_bundled(importer) else None
