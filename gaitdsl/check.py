@@ -569,7 +569,9 @@ class Builder:
             t2 = _one(col, ast.Values((s.end,), s.end_unit, s.end.span), "time", "switch time")
             if t1 is None or t2 is None:
                 continue
-            if s.kind == "pause" and not robot.stance_pause_allowed:
+            # a zero-length pause is an instant switch in stance (a simple transition): the
+            # foot never stops, so it is allowed on every robot
+            if s.kind == "pause" and not robot.stance_pause_allowed and t2 != t1:
                 col.add("G404", f"robot {robot.name!r} forbids stance pauses", s.span,
                         "use `flight`, or declare `stance pause allowed` in the robot")
                 continue

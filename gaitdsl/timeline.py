@@ -26,7 +26,7 @@ from .compile import Table, TableError
 from .errors import Diagnostic, diag
 from .model import Gait, LegSwitch, Transition
 from .report import SCHEMA_VERSION, legs_of, num, stance_json, stance_table_text, validity_json, verdict_text
-from .stance import sweep
+from .stance import Interval, sweep
 
 MATCH_TOLERANCE = Fraction(1, 1000)  # s: a written instant matches an event within 1 ms
 FLIGHT_SPEED_SAMPLES = 257  # points per retimed flight where the joint speed bound is evaluated
@@ -203,7 +203,9 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
     if end > 0:
         intervals = sweep(pieces, Fraction(0), end)
     else:
-        intervals = []
+        # an instant switch: the one configuration at t = 0 (B's, which equals A's there)
+        mask = sum(1 << s.leg for s in snapped if in_gait_stance(B, s.leg, b0, TB, Fraction(0)))
+        intervals = [Interval(Fraction(0), Fraction(0), mask)]
     stance = analyse_intervals(intervals, robot, t.rule, False) if intervals else None
     ta = TransitionAnalysis(t, aA, aB, snapped, stance, end, [], ds)
     if stance is not None and stance.violations:

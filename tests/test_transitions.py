@@ -254,3 +254,44 @@ def test_search_is_never_worse_than_a_grid_search(tmp_path, pair):
         return
     if grid is not None:
         assert (found.ratio, -found.duration) >= grid
+
+
+# ----------------------------------------------------------------- simple transitions (§5.5)
+
+def test_simple_switch_found_where_configurations_coincide(tmp_path):
+    """RiSE's tripods share timing; tripod_up (±30°) and tripod_turn_left (±20° left, ±40°
+    right) coincide at mid-stance of one tripod = mid-flight of the other: phase 0.275."""
+    from gaitdsl.transition import best_transition, simple_switches
+    res = gaitdsl.check(["@rise/tripods.gait"])
+    a, b = res.gaits["tripod_up"], res.gaits["tripod_turn_left"]
+    phases = [(float(x), float(y)) for x, y in simple_switches(a, b)]
+    assert phases == [(0.275, 0.275), (0.775, 0.775)]
+    assert simple_switches(a, res.gaits["tripod_down"]) == []  # stance arcs half a turn apart
+    found = best_transition(a, b)
+    assert found.simple
+    text = transition_source(found, "s", ["@rise/tripods.gait"])
+    checked = recheck(text, tmp_path / "s.gait")
+    assert not checked.errors and checked.transitions["s"].ok
+    # legs down at the switch switch in stance, instantly (zero-length pauses on a robot
+    # that forbids pauses); the others fly from their last liftoff to their next touchdown
+    kinds = [(o.kind, o.end - o.start == 0) for o in found.options]
+    assert kinds.count(("pause", True)) == 3 and all(k == "flight" for k, z in kinds if not z)
+
+
+def test_positive_pause_still_refused_where_pauses_are_forbidden(write):
+    p = write("t.gait", """import "@rise/tripods.gait"
+transition t on rise {
+    from tripod_up at 0
+    to tripod_turn_left at 0
+    target period 1.2 s
+    leg 1 pause 0.1 s -> 0.2 s
+    leg 2 pause 0.1 s -> 0.1 s
+    leg 3 flight 0.66 s -> 1.2 s
+    leg 4 flight 0.06 s -> 0.6 s
+    leg 5 flight 0.66 s -> 1.2 s
+    leg 6 flight 0.06 s -> 0.6 s
+    end 1.2 s
+}
+""")
+    res = gaitdsl.check([str(p)])
+    assert [(d.code, d.span.line) for d in res.errors] == [("G404", 6)]
