@@ -81,9 +81,10 @@ def gait_table(a: GaitAnalysis, samples: int = DEFAULT_SAMPLES) -> Table:
         for j, joint in enumerate(robot.joints):
             theta, dtheta = a.curves[i][j].evaluate(u)
             if joint.kind == "rotary":
-                theta = theta - 2 * math.pi * wrapped
+                # θ − 2π·wrapped, in place (subtracting 2π·0 = 0.0 changes no value)
+                np.subtract(theta, 2 * math.pi, out=theta, where=wrapped)
             pos[:, i, j] = theta
-            vel[:, i, j] = dtheta * f
+            np.multiply(dtheta, f, out=vel[:, i, j])
     table = Table("gait", grid, pos, vel, contact, tuple(robot.leg_ids),
                   tuple(j.name for j in robot.joints), float(g.period))
     verify_gait_table(a, table)
@@ -124,7 +125,8 @@ def verify_gait_table(a: GaitAnalysis, t: Table) -> None:
             turn = 2 * math.pi if joint.kind == "rotary" else 0.0
             closed = np.append(col, col[0] + turn)
             jumps = np.abs(np.diff(closed))
-            tol = step * (1 + 1e-9) + 1e-9
+            # rounding grows with the angles' magnitude (a centre of 1e9 rad has ulps of 1e-7)
+            tol = step * (1 + 1e-9) + 1e-9 + 8 * np.finfo(float).eps * float(np.abs(closed).max())
             if jumps.max() > tol:
                 k = int(jumps.argmax())
                 raise TableError(f"leg {t.legs[i]} joint {joint.name} jumps {jumps.max():.3g} rad at sample {k}")

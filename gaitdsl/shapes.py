@@ -38,14 +38,34 @@ class Curve:
     coef: np.ndarray  # [segments, 4]: a, b, c, d
     slope: float  # 2π (rotary) or 0 (limited)
 
+    def __post_init__(self) -> None:
+        # Per-segment lookup rows for `evaluate`, built once: gathering from 1-D tables with
+        # np.take is several times faster than fancy-indexing columns of `coef` per call.
+        coef = np.asarray(self.coef, dtype=float)
+        linear = bool(np.all(coef[:, 2:] == 0) and not np.any(np.signbit(coef[:, 2:])))
+        object.__setattr__(self, "_linear", linear)
+        object.__setattr__(self, "_tables", tuple(np.ascontiguousarray(coef[:, i]) for i in range(4)))
+        # b + 0.0 is what the cubic form's inner term reduces to when c = d = 0 (it only
+        # turns -0.0 into 0.0), so the linear fast path gives bit-identical results.
+        object.__setattr__(self, "_b0", np.ascontiguousarray(coef[:, 1] + 0.0))
+        object.__setattr__(self, "_starts", np.ascontiguousarray(self.starts, dtype=float))
+
     def evaluate(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Position θ(u) (rad) and dθ/du (rad per cycle) for u in [0, 1)."""
-        seg = np.searchsorted(self.starts, u, side="right") - 1
-        wrap = seg < 0
-        seg = np.where(wrap, len(self.starts) - 1, seg)
-        t = u - self.starts[seg] + np.where(wrap, 1.0, 0.0)
-        a, b, c, d = (self.coef[seg, i] for i in range(4))
+        starts = self._starts
+        seg = np.searchsorted(starts, u, side="right") - 1
+        # seg = -1 (u before the first knot) is the last segment, entered one cycle early;
+        # np.take's mode="wrap" maps -1 to it
+        t = u - np.take(starts, seg, mode="wrap")
+        t += seg < 0
+        a = np.take(self._tables[0], seg, mode="wrap")
         # r is periodic, so on the wrapped segment r(u) = r(u + 1); θ(u) = r(u) + slope·u
+        if self._linear:
+            b = np.take(self._b0, seg, mode="wrap")
+            pos = a + t * b + self.slope * u
+            vel = b + self.slope
+            return pos, vel
+        b, c, d = (np.take(self._tables[i], seg, mode="wrap") for i in (1, 2, 3))
         pos = a + t * (b + t * (c + t * d)) + self.slope * u
         vel = b + t * (2 * c + 3 * d * t) + self.slope
         return pos, vel
