@@ -32,7 +32,7 @@ def test_quick_benchmarks_write_every_row(tmp_path):
             continue
         if row["ratio"] is not None:
             assert math.isfinite(row["ratio"]) and row["ratio"] > 0, name
-            assert isinstance(row["met"], bool), name
+            assert isinstance(row["met"], bool) or (row["met"] is None and row["target"] == "(reported)"), name
     assert rows["stance"]["sampled_min_count_wrong"] >= 0
     assert rows["table"]["positions_agree"] is True  # the numpy baseline computes the same table
     assert rows["transition_vs_grid"]["objective"]["worse"] == 0  # the search is never worse
