@@ -99,9 +99,15 @@ gait crawl on walker {
 }
 
 
+LIBRARIES: list[str] | None = None  # bundled libraries to take seeds from (None: all)
+
+
 def seeds() -> dict[str, str]:
     """name -> text of every seed: the library files (gaits/*/*.gait) and the extras."""
-    out = {f.name: f.read_text(encoding="utf-8") for f in sorted(LIBRARY.rglob("*.gait"))}
+    files = sorted(LIBRARY.rglob("*.gait"))
+    if LIBRARIES is not None:
+        files = [f for f in files if f.relative_to(LIBRARY).parts[0] in LIBRARIES]
+    out = {f.name: f.read_text(encoding="utf-8") for f in files}
     out.update(EXTRA_SEEDS)
     return out
 
@@ -526,7 +532,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cli", type=int, default=0, help="also run every Nth mutated input through the CLI")
     ap.add_argument("--out", type=Path, default=Path("fuzz-findings"), help="folder for failing inputs")
     ap.add_argument("--chunk", type=int, default=5000, help="inputs per progress line")
+    ap.add_argument("--library", action="append", help="take seeds only from this bundled library (repeatable)")
     args = ap.parse_args(argv)
+    global LIBRARIES
+    LIBRARIES = args.library
     sys.setrecursionlimit(max(sys.getrecursionlimit(), 1000))
     stats = Stats()
     start = time.monotonic()

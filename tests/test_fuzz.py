@@ -197,3 +197,20 @@ def test_long_fuzz_run(tmp_path):
                                stats=stats)
     found += fuzz.run_grammar(6_000, seed=99, workdir=tmp_path, findings_dir=tmp_path / "findings", stats=stats)
     _no_findings(found)
+
+
+@pytest.mark.parametrize("center", ["1e7", "1e9", "4294967296"])
+def test_huge_buehler_center_compiles(tmp_path, center):
+    """The table verifier's continuity tolerance was absolute, so rounding at 1e9 rad made a
+    correct table fail as TableError (an internal error; found by fuzzing)."""
+    from gaitdsl.api import table_of
+
+    f = tmp_path / "c.gait"
+    f.write_text("robot r { leg 1 joint hip rotary valid when stance >= 0 }\n"
+                 "gait g on r { period 1 s offset 0 duty 0.63 "
+                 f"shape hip = buehler(sweep 0.6981 rad, center {center} rad) }}\n", encoding="utf-8")
+    res = gaitdsl.check([f.as_posix()])
+    assert res.errors == []
+    for n in (37, 1000):
+        t = table_of(res, "g", n)
+        assert t.position.shape == (n, 1, 1)
