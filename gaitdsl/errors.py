@@ -87,6 +87,8 @@ CODES: dict[str, ErrorCode] = _registry(
     ErrorCode("G410", "touchdown before liftoff", "error", "leg 1 flight 0.5 s -> 0.3 s"),
     ErrorCode("G411", "missing transition setting", "error", "(no `from`, `to` or `end` line)"),
     ErrorCode("G412", "no valid transition exists", "error", "gaitc transition walk.gait impossible.gait"),
+    ErrorCode("G413", "target gait too fast for a joint at its target period", "warning",
+              "target period 0.3 s   # the stair gait's flights then need 102 rad/s"),
     # ---- G5xx: resource limits
     ErrorCode("G501", "file too large", "error", "(a file over the size limit)"),
     ErrorCode("G502", "too many legs", "error", "(a robot with more legs than the limit)"),
@@ -150,6 +152,7 @@ FIXES: dict[str, str] = {
     "G410": "Write the liftoff time before the touchdown time.",
     "G411": "Add the missing `from`, `to`, `target period` or `end` line.",
     "G412": "Relax the rule, allow stance pauses, or choose other gaits; the message names the blocking constraint.",
+    "G413": "Give a longer `target period` (gaitc transition caps ground-speed matching at the fastest period the joints allow).",
     "G501": "Split the file; gait files are small.",
     "G502": "Use at most 64 legs per robot.",
     "G503": "Import what you need directly rather than through a chain of more than 64 files.",

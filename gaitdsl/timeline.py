@@ -219,6 +219,7 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
         ta.plans = [_plan(ta, s) for s in snapped]
         _check_flight_speeds(ta)
         _check_pause_angles(ta)
+        _check_target_speed(ta)
     else:
         ta.plans = [LegPlan(s, 0.0, 0.0, [], _ratio(B, TB, s)) for s in snapped]
     return ta
@@ -339,6 +340,20 @@ def _check_flight_speeds(ta: TransitionAnalysis) -> None:
                     "G409", f"leg {robot.legs[s.leg].id}'s retimed flight reaches {peak:.4g} rad/s on joint "
                     f"{joint.name}; its max speed is {joint.max_speed:.4g} rad/s", s.span or ta.span,
                     "give the flight more time (a later touchdown)"))
+
+
+def _check_target_speed(ta: TransitionAnalysis) -> None:
+    """Warn when the target gait, run at the transition's target period, outruns a joint."""
+    robot, B, TB = ta.transition.robot, ta.transition.target_gait, ta.transition.target_period
+    for j, joint in enumerate(robot.joints):
+        if joint.max_speed is None:
+            continue
+        peak = max(ta.target.curves[i][j].max_rate() for i in range(len(robot.legs))) / float(TB)
+        if peak > joint.max_speed * (1 + 1e-9):
+            ta.diagnostics.append(diag(
+                "G413", f"at the target period {float(TB):.4g} s, {B.name!r} drives joint {joint.name} at "
+                f"{peak:.4g} rad/s; its max speed is {joint.max_speed:.4g} rad/s", ta.span,
+                f"a target period of at least {float(TB) * peak / joint.max_speed:.4g} s keeps it within the limit"))
 
 
 def _check_pause_angles(ta: TransitionAnalysis) -> None:

@@ -98,8 +98,20 @@ def matched_period(A: Gait, B: Gait, aA: GaitAnalysis, aB: GaitAnalysis, speed_m
     without strides, or with a zero speed, B keeps its own period."""
     gA, gB = aA.ground_speed, aB.ground_speed
     if speed_match and gA and gB:
-        return B.period * abs(gB) / abs(gA), True
+        return max(B.period * abs(gB) / abs(gA), fastest_period(aB)), True
     return B.period, False
+
+
+def fastest_period(a: GaitAnalysis) -> Fraction:
+    """The shortest period at which gait a's shapes keep every joint within its max speed
+    (0 when no joint has one): speed matching never asks for more than the motors give."""
+    robot = a.gait.robot
+    need = Fraction(0)
+    for i in range(len(robot.legs)):
+        for j, joint in enumerate(robot.joints):
+            if joint.max_speed is not None and a.curves:
+                need = max(need, Fraction(a.curves[i][j].max_rate()) / Fraction(joint.max_speed))
+    return need
 
 
 def _min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) -> list[Fraction]:
@@ -731,8 +743,16 @@ def transition_source(found: Found, name: str, imports: list[str]) -> str:
                 f"# duration, {float(found.duration):.6g} s, over {found.candidates_tried} relative start phases."]),
              f"# Start phases: {A.name} {float(found.source_phase):.6g}, {B.name} {float(found.target_phase):.6g}."]
     if found.speed_matched:
-        lines.append(f"# Ground-speed matching (eq. 9): {B.name} runs at {float(found.target_period):.6g} s instead of "
-                     f"{float(B.period):.6g} s so it moves the body as fast as {A.name}.")
+        from .analysis import analyse
+        aB = analyse(B)
+        limit = fastest_period(aB)
+        if found.target_period == limit and limit > 0:
+            lines.append(f"# Ground-speed matching (eq. 9) is capped by the joints' max speed: {B.name} runs at "
+                         f"{float(found.target_period):.6g} s (its own period: {float(B.period):.6g} s), the fastest its "
+                         "shapes allow, so it moves the body slower than " f"{A.name}.")
+        else:
+            lines.append(f"# Ground-speed matching (eq. 9): {B.name} runs at {float(found.target_period):.6g} s instead "
+                         f"of {float(B.period):.6g} s so it moves the body as fast as {A.name}.")
     else:
         lines.append(f"# No ground-speed matching: {B.name} runs at its own period.")
     for note in found.notes:

@@ -38,8 +38,6 @@ SEVERITY = {"E": "error", "W": "warning"}
 # Codes no corpus file can trigger yet, each with the reason. Remove a code from here when
 # its checker lands (the coverage test then demands a corpus file for it).
 NOT_REACHABLE_YET = {
-    "G409": "needs a robot with a joint `max speed` and a hand-made transition whose retimed flight is too "
-            "fast for it; not written yet",
     "G412": "raised by `gaitc transition` when its search finds nothing, not by a source file",
 }
 # Codes covered by the generated-input tests below rather than by a corpus file.
