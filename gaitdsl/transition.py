@@ -885,14 +885,14 @@ def run_transition_cli(*, a, b, from_, to, out, fmt, all_dir, speed_match, max_c
                                order=order, name=name, allow_pause=allow_pause)
     except NoTransition as e:
         msg = f"no transition from {a_name!r} to {b_name!r}: {e.reason}"
-        hint = f"best near miss: {e.near_miss}" if e.near_miss else None
+        hint = (f"best near miss: {e.near_miss}" if e.near_miss else
+                "try --max-cycles, --no-speed-match, or a robot that allows stance pauses")
         if fmt == "json":
-            d = diag("G412", msg, None, hint)
+            d = diag("G412", msg, res.gaits[b_name].gait.span, hint)
             _echo(json.dumps({"gaitc": 1, "reports": [], "diagnostics": [d.to_json()]}, indent=2))
         else:
-            _echo(f"gaitc: {msg}", err=True)
-            if hint:
-                _echo(f"  {hint}", err=True)
+            _echo(f"gaitc: error[G412]: {msg}", err=True)
+            _echo(f"  hint: {hint}", err=True)
         return 1
     checked = recheck(text, out_path)
     ta = checked.transitions.get(name)
