@@ -885,8 +885,13 @@ def run_transition_cli(*, a, b, from_, to, out, fmt, all_dir, speed_match, max_c
                                order=order, name=name, allow_pause=allow_pause)
     except NoTransition as e:
         msg = f"no transition from {a_name!r} to {b_name!r}: {e.reason}"
-        hint = (f"best near miss: {e.near_miss}" if e.near_miss else
-                "try --max-cycles, --no-speed-match, or a robot that allows stance pauses")
+        if e.near_miss:
+            hint = f"best near miss: {e.near_miss}"
+        elif "itself breaks" in e.reason:
+            hint = ("a gait that is not statically supported (e.g. `valid when always`) admits no statically "
+                    "valid transition; write one by hand with its own `valid when` rule")
+        else:
+            hint = "try --max-cycles, --no-speed-match, or a robot that allows stance pauses"
         if fmt == "json":
             d = diag("G412", msg, res.gaits[b_name].gait.span, hint)
             _echo(json.dumps({"gaitc": 1, "reports": [], "diagnostics": [d.to_json()]}, indent=2))
