@@ -326,7 +326,14 @@ def bench_transitions(quick: bool, tmp: Path) -> tuple[dict, dict, dict]:
 
     # (a) every ordered pair of a library, search only
     lib, lib_note = library_for_transitions()
-    res = gaitdsl.check([lib])
+    try:
+        res = gaitdsl.check([lib])
+    except Exception as e:  # a library that is being written may not load yet
+        if lib == "@rhex":
+            raise
+        lib_note += f", but checking it failed ({type(e).__name__}: {e}): using @rhex"
+        lib = "@rhex"
+        res = gaitdsl.check([lib])
     names = [n for n in res.reported if n in res.gaits and res.gaits[n].stance.valid and not res.gaits[n].stance.dynamic]
     per_pair = []
     ordered = list(itertools.permutations(names, 2))
@@ -538,12 +545,16 @@ def print_table(doc: dict) -> None:
             print("  ".join("-" * w for w in widths))
     for r in doc["rows"]:
         if r["name"] == "transition_library":
-            print(f"\ntransition library: {r['note']}")
-            for p in r["pairs"]:
-                if p["ms"] is None:
-                    print(f"  {p['pair']}: no transition ({p['no_transition']})")
-                else:
-                    print(f"  {p['pair']}: {p['ms']:.1f} ms (ratio {p['ratio']:.3f}, {p['duration_s']:.3f} s)")
+            print(f"\ntransition library: {r['note']}; {r['what']}")
+            found = sorted((p for p in r["pairs"] if p["ms"] is not None), key=lambda p: -p["ms"])
+            none = [p["pair"] for p in r["pairs"] if p["ms"] is None]
+            if found:
+                print(f"  {len(found)} found: median {r['value']:.0f} ms, max {r['max_ms']:.0f} ms, "
+                      f"total {r['total_s']:.1f} s; slowest: "
+                      + ", ".join(f"{p['pair']} {p['ms']:.0f} ms" for p in found[:3]))
+            if none:
+                print(f"  {len(none)} with no transition (times not counted): {', '.join(none[:6])}"
+                      + (" ..." if len(none) > 6 else ""))
         if r["name"] == "transition_vs_grid":
             o = r["objective"]
             print(f"search vs grid objective: {o['better']} better, {o['equal']} equal, {o['worse']} worse, "
@@ -569,16 +580,21 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
-        if "cli" in only:
-            rows.append(bench_cli(args.quick))
-        if "stance" in only:
-            rows.append(bench_stance(args.quick))
-        if "table" in only:
-            rows.append(bench_table(args.quick, tmp))
-        if "transition" in only:
-            rows.extend(bench_transitions(args.quick, tmp))
-        if "player" in only:
-            rows.append(bench_player(args.quick, tmp))
+        plan = [("cli", ["cli"], lambda: [bench_cli(args.quick)]),
+                ("stance", ["stance"], lambda: [bench_stance(args.quick)]),
+                ("table", ["table"], lambda: [bench_table(args.quick, tmp)]),
+                ("transition", ["transition_library", "transition_vs_grid", "transition_scaling"],
+                 lambda: list(bench_transitions(args.quick, tmp))),
+                ("player", ["player"], lambda: [bench_player(args.quick, tmp)])]
+        for key, names, fn in plan:
+            if key not in only:
+                continue
+            try:
+                rows.extend(fn())
+            except Exception as e:  # a broken stage is a row that says so, not a lost run
+                failed = f"error: {type(e).__name__}: {e}"
+                print(f"benchmark {key} failed: {failed}", file=sys.stderr)
+                rows.extend(row(n, failed, None, None, None, None, None, "-", None, skipped=failed) for n in names)
     doc = {"gaitc_benchmarks": 1, "quick": args.quick, "machine": machine(), "gaitc_version": gaitdsl.__version__,
            "source": source_state(),
            "seconds": time.perf_counter() - t0, "rows": rows}
