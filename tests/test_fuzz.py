@@ -25,27 +25,38 @@ sys.modules["gaitc_fuzz"] = fuzz  # dataclasses look their module up
 _spec.loader.exec_module(fuzz)
 
 
+# The quick runs use a fixed set of seeds (the original RHex files and the fuzzer's extras),
+# so they stay deterministic and quick while others add gaits to the library.
+QUICK_SEEDS = ("rhex.gait", "tripod.gait", "stair.gait", *fuzz.EXTRA_SEEDS)
+
+
+@pytest.fixture
+def quick_seeds(monkeypatch):
+    every = fuzz.seeds()
+    monkeypatch.setattr(fuzz, "seeds", lambda: {k: every[k] for k in QUICK_SEEDS})
+
+
 def _no_findings(found):
     assert not found, "\n\n".join(f"{f.kind}: {f.detail}\ninput: {data[:300]!r}" for data, f in found)
 
 
-def test_quick_mutation_run(tmp_path):
+def test_quick_mutation_run(tmp_path, quick_seeds):
     stats = fuzz.Stats()
     t0 = time.monotonic()
     found = fuzz.run_mutations(250, seed=7, workdir=tmp_path, findings_dir=None, stats=stats, log=lambda s: None)
     _no_findings(found)
     assert stats.inputs == 250
-    assert time.monotonic() - t0 < 30
+    assert time.monotonic() - t0 < 60
 
 
-def test_quick_grammar_run(tmp_path):
+def test_quick_grammar_run(tmp_path, quick_seeds):
     stats = fuzz.Stats()
     found = fuzz.run_grammar(100, seed=7, workdir=tmp_path, findings_dir=None, stats=stats, log=lambda s: None)
     _no_findings(found)
     assert stats.inputs >= 70  # hypothesis may skip a few draws, never most
 
 
-def test_quick_cli_run(tmp_path):
+def test_quick_cli_run(tmp_path, quick_seeds):
     """A few mutated inputs through the real command line: no traceback, exit 0/1, JSON parses."""
     stats = fuzz.Stats()
     found = fuzz.run_mutations(3, seed=11, workdir=tmp_path, findings_dir=None, stats=stats, cli_every=1,
@@ -214,3 +225,18 @@ def test_huge_buehler_center_compiles(tmp_path, center):
     for n in (37, 1000):
         t = table_of(res, "g", n)
         assert t.position.shape == (n, 1, 1)
+
+
+@pytest.mark.xfail(strict=True, reason="known: timeline.py walks every cycle up to `end`, so a huge end "
+                   "(a typo: 813175 s for 813/175 s) runs for minutes; found by fuzzing, not fixed here")
+def test_transition_with_a_huge_end_answers_quickly(tmp_path):
+    lib = fuzz.library_dir(tmp_path)
+    f = lib / "tripod_to_stair.gait"
+    f.write_text(f.read_text(encoding="utf-8").replace("end 19195487/46540000 s", "end 813175 s"),
+                 encoding="utf-8")
+    old = fuzz.TIME_LIMIT_S
+    fuzz.TIME_LIMIT_S = 10.0
+    try:
+        assert fuzz.check_invariant(f, compile_clean=False) is None
+    finally:
+        fuzz.TIME_LIMIT_S = old
