@@ -94,6 +94,7 @@ CODES: dict[str, ErrorCode] = _registry(
     ErrorCode("G502", "too many legs", "error", "(a robot with more legs than the limit)"),
     ErrorCode("G503", "imports nested too deeply", "error", "(an import chain deeper than the limit)"),
     ErrorCode("G504", "nesting too deep", "error", "valid when not not not … stance >= 3"),
+    ErrorCode("G505", "transition spans too many gait cycles", "error", "end 1e12 s"),
 )
 
 
@@ -157,6 +158,7 @@ FIXES: dict[str, str] = {
     "G502": "Use at most 64 legs per robot.",
     "G503": "Import what you need directly rather than through a chain of more than 64 files.",
     "G504": "Flatten the rule: `not not R` is R; long `and`/`or` chains are fine, deep nesting is not.",
+    "G505": "A transition lasts a few cycles of its gaits; check the units and magnitude of its times.",
 }
 
 

@@ -29,6 +29,7 @@ from .report import SCHEMA_VERSION, legs_of, num, stance_json, stance_table_text
 from .stance import Interval, sweep
 
 MATCH_TOLERANCE = Fraction(1, 1000)  # s: a written instant matches an event within 1 ms
+MAX_CYCLES = 1000  # a transition longer than this many cycles of its faster gait is refused (G505)
 FLIGHT_SPEED_SAMPLES = 257  # points per retimed flight where the joint speed bound is evaluated
 
 
@@ -188,6 +189,11 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
     if len(snapped) != len(t.switches):
         return TransitionAnalysis(t, aA, aB, snapped, None, t.end, [], ds)
     last = max(s.end for s in snapped)
+    longest = max(t.end, last)
+    if longest / min(TA, TB) > MAX_CYCLES:
+        ds.append(diag("G505", f"the transition lasts {float(longest):.4g} s, over {MAX_CYCLES} cycles of its gaits",
+                       t.span, "a transition lasts a few cycles; check the units of its times"))
+        return TransitionAnalysis(t, aA, aB, snapped, None, t.end, [], ds)
     if t.end < last - MATCH_TOLERANCE:
         ds.append(diag("G406", f"end {float(t.end):.6g} s is before the last switch ({float(last):.6g} s)",
                        t.span, f"write `end {float(last):.6g} s` or later"))

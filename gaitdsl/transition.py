@@ -322,7 +322,8 @@ def _bounds(opts: list[list[Option]]) -> tuple[Fraction, int]:
     return ub, lb
 
 
-def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[Option]] | None = None):
+def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[Option]] | None = None,
+                    explain: bool = False):
     """Best (ratio, -duration, shift, options, start) at this shift, and a near miss."""
     opts = opts if opts is not None else _options(p, shift)
     if any(not o for o in opts):
@@ -418,7 +419,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
         lo, hi = 0, len(ratios) - 1
         last = feasible(ratios[hi])
         if last is None:
-            return None, _near_miss(p, opts, b_pieces, end)
+            return None, _near_miss(p, opts, b_pieces, end) if explain else None
         while lo < hi:
             mid = (lo + hi) // 2
             c = feasible(ratios[mid])
@@ -434,7 +435,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
                 found = (r, c)
                 break
         if found is None:
-            return None, _near_miss(p, opts, b_pieces, end)
+            return None, _near_miss(p, opts, b_pieces, end) if explain else None
     _, choices = found
     # lexicographic best: highest min ratio, then shortest duration, then fewest pauses
     cols_rank, cols_start, cols_end, cols_pause = [], [], [], []
@@ -535,12 +536,15 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     ranked.sort(key=lambda x: (x[0], x[1], x[2]))
     for _, _, shift, opts in ranked:
         tried += 1
-        res, miss = _evaluate_shift(p, shift, best, opts)
+        res, _ = _evaluate_shift(p, shift, best, opts)
         if res is not None and (best is None or (res[0], res[1]) > (best[0], best[1])):
             best = res
-        if miss is not None and (near is None or miss[0] < near[0]):
-            near = miss
     if best is None:
+        # nothing valid: go again, only to find the least-bad attempt for the explanation
+        for _, _, shift, opts in ranked:
+            _, miss = _evaluate_shift(p, shift, None, opts, explain=True)
+            if miss is not None and (near is None or miss[0] < near[0]):
+                near = miss
         why = f"no start phase keeps `{rule_text_of(rule)}` with every leg switching once within {max_cycles} cycles"
         raise NoTransition(why, near[1] if near else None)
     ratio, neg_duration, shift, sel, start = best

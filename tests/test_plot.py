@@ -374,7 +374,12 @@ def test_plot_all_writes_one_figure_per_gait(tmp_path):
     out = tmp_path / "figs"
     r = run_gaitc("plot", "--all", "@rhex", "-o", out)
     assert r.returncode == 0, r.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["stair.png", "tripod.png"]
+    # one per gait and transition in the library
+    import gaitdsl
+    res = gaitdsl.check(["@rhex"])
+    expect = sorted(f"{n}.png" for n in res.reported)
+    assert sorted(p.name for p in out.iterdir()) == expect
+    assert {"stair.png", "tripod.png", "walk_to_stair_left.png"} <= set(expect)
     for p in out.iterdir():
         png_size(p.read_bytes())
 
@@ -443,7 +448,7 @@ def test_importing_plot_module_is_light():
 
 def test_html_report_is_self_contained_and_complete(tmp_path):
     out = tmp_path / "r.html"
-    r = run_gaitc("report", "@rhex", "--html", out)
+    r = run_gaitc("report", "@rhex/tripod.gait", "@rhex/stair.gait", "--html", out)
     assert r.returncode == 0, r.stderr
     page = out.read_text(encoding="utf-8")
     assert page.startswith("<!DOCTYPE html>")
