@@ -43,7 +43,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-import gaitdsl  # noqa: E402
+from gaitdsl import api  # noqa: E402  (gaitdsl.check is api.check)
 from gaitdsl.errors import CODES, format_text  # noqa: E402
 
 LIBRARY = ROOT / "gaits"
@@ -322,7 +322,7 @@ def check_invariant(path: Path, compile_clean: bool = True) -> Finding | None:
     signal.setitimer(signal.ITIMER_REAL, TIME_LIMIT_S)
     stage = "check"
     try:
-        res = gaitdsl.check([path.as_posix()])
+        res = api.check([path.as_posix()])
         stage = "diagnostics"
         for d in res.diagnostics:
             s = d.span

@@ -113,18 +113,18 @@ def test_invariant_catches_what_it_should(tmp_path, monkeypatch):
     def boom(paths):
         raise ZeroDivisionError("boom")
 
-    monkeypatch.setattr(fuzz.gaitdsl, "check", boom)
+    monkeypatch.setattr(fuzz.api, "check", boom)
     assert fuzz.check_invariant(f).kind == "exception"
     monkeypatch.undo()
 
-    real = gaitdsl.check
+    real = fuzz.api.check
 
     def unlocated(paths):
         res = real(paths)
         res.checked.diagnostics.add("G307", "no location", None)
         return res
 
-    monkeypatch.setattr(fuzz.gaitdsl, "check", unlocated)
+    monkeypatch.setattr(fuzz.api, "check", unlocated)
     assert fuzz.check_invariant(f).kind == "bad-diagnostic"
 
 
@@ -137,7 +137,7 @@ def test_hang_is_reported_not_waited_for(tmp_path, monkeypatch):
             pass
 
     monkeypatch.setattr(fuzz, "TIME_LIMIT_S", 0.5)
-    monkeypatch.setattr(fuzz.gaitdsl, "check", forever)
+    monkeypatch.setattr(fuzz.api, "check", forever)
     t0 = time.monotonic()
     assert fuzz.check_invariant(f).kind == "hang"
     assert time.monotonic() - t0 < 5
@@ -227,9 +227,9 @@ def test_huge_buehler_center_compiles(tmp_path, center):
         assert t.position.shape == (n, 1, 1)
 
 
-@pytest.mark.xfail(strict=True, reason="known: timeline.py walks every cycle up to `end`, so a huge end "
-                   "(a typo: 813175 s for 813/175 s) runs for minutes; found by fuzzing, not fixed here")
 def test_transition_with_a_huge_end_answers_quickly(tmp_path):
+    """A typo `end 813175 s` (for 813/175 s) made the timeline walk every cycle up to it,
+    minutes per file (found by fuzzing); now a located G505."""
     lib = fuzz.library_dir(tmp_path)
     f = lib / "tripod_to_stair.gait"
     f.write_text(f.read_text(encoding="utf-8").replace("end 19195487/46540000 s", "end 813175 s"),
@@ -240,3 +240,5 @@ def test_transition_with_a_huge_end_answers_quickly(tmp_path):
         assert fuzz.check_invariant(f, compile_clean=False) is None
     finally:
         fuzz.TIME_LIMIT_S = old
+    res = fuzz.api.check([f.as_posix()])
+    assert [d.code for d in res.errors] == ["G505"]
