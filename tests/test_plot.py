@@ -541,3 +541,24 @@ def test_invalid_transition_marks_its_violations(tmp_path, write):
     assert len(red) == 4 and same_spans(red, [(float(v.start), float(v.end)) for v in ta.stance.violations])
     (thr,) = plot.tagged(fig, "threshold")
     assert thr.get_ydata()[0] == 4.0
+
+
+@pytest.mark.parametrize("path", ["@rhex/transitions/walk_to_stair_left.gait",
+                                  "@rise/transitions/tripod_up_to_pentapod_high_duty.gait"])
+def test_library_transition_figures_fig7_and_fig9(tmp_path, path):
+    """The README's Fig. 7 and Fig. 9 images come from these commands: one panel per leg and
+    joint over one source cycle, the transition and one target cycle, the stance count below."""
+    out = tmp_path / "t.png"
+    r = run_gaitc("plot", path, "-o", out)
+    assert r.returncode == 0, r.stderr
+    w, h = png_size(out.read_bytes())
+    assert 600 <= w <= 4000 and 600 <= h <= 6000
+    res = gaitdsl.check([path])
+    (ta,) = res.transitions.values()
+    fig = plot.transition_figure(ta)
+    robot = ta.transition.robot
+    axes = fig.get_axes()
+    assert len(axes) == len(robot.legs) * len(robot.joints) + 1  # + the stance count
+    again = tmp_path / "u.png"
+    assert run_gaitc("plot", path, "-o", again).returncode == 0
+    assert again.read_bytes() == out.read_bytes()
