@@ -17,7 +17,7 @@ from .errors import Collector, GaitError, Span
 from .parse import parse_text
 from .resources import bundled_names, library_root, resolve_bundled
 
-MAX_FILE_BYTES = 4 * 1024 * 1024
+MAX_FILE_BYTES = 1024 * 1024  # 1 MiB: ~150k tokens, parsed in about 10 s; gait files are a few kB
 MAX_IMPORT_DEPTH = 64
 
 
