@@ -95,7 +95,3 @@ def stance_intervals(offsets: Sequence[Fraction], duties: Sequence[Fraction]) ->
     """Exact stance intervals of a gait over one cycle [0, 1)."""
     return sweep([leg_stance_pieces(o, d) for o, d in zip(offsets, duties)], Fraction(0), Fraction(1))
 
-
-def min_max(intervals: Sequence[Interval]) -> tuple[int, int]:
-    counts = [iv.count for iv in intervals]
-    return min(counts), max(counts)

@@ -59,8 +59,8 @@ class Option:
     """One way for a leg to switch: flight (liftoff → touchdown) or pause."""
 
     kind: str  # "flight" | "pause"
-    start: Fraction  # search time (A at phase 0 at t = 0)
-    end: Fraction
+    start: int | Fraction  # integer ticks while searching (A at phase 0 at t = 0); seconds in results
+    end: int | Fraction
     ratio: Fraction
 
 
