@@ -34,12 +34,10 @@ nav a{margin-right:1rem}
 def _verdict_html(stance) -> str:
     if stance is None:
         return '<span class="verdict bad">not checked (see diagnostics)</span>'
-    if stance.dynamic:
-        return '<span class="verdict dyn">dynamic (valid when always)</span>'
-    if stance.valid:
-        return '<span class="verdict ok">valid</span>'
-    n = len(stance.violations)
-    return f'<span class="verdict bad">INVALID on {n} interval{"s" * (n != 1)}</span>'
+    from .report import verdict_text
+
+    kind = "dyn" if stance.dynamic else "ok" if stance.valid else "bad"
+    return f'<span class="verdict {kind}">{verdict_text(stance, short=True)}</span>'
 
 
 def _stance_table(stance, robot, unit: str) -> str:

@@ -404,12 +404,9 @@ def draw_stance_count(ax, intervals: Sequence[Interval], violations, rule, n_leg
 
 
 def _verdict(stance) -> str:
-    if stance.dynamic:
-        return "dynamic (valid when always)"
-    if stance.valid:
-        return "valid"
-    n = len(stance.violations)
-    return f"INVALID on {n} interval{'s' * (n != 1)}"
+    from .report import verdict_text
+
+    return verdict_text(stance, short=True)
 
 
 def gait_figure(a, parts: Sequence[str] = ("legs", "footfall", "stance")):

@@ -101,9 +101,10 @@ def stance_table_text(s: StanceAnalysis, robot: Robot, unit: str = "phase") -> l
     return lines
 
 
-def verdict_text(s: StanceAnalysis) -> str:
+def verdict_text(s: StanceAnalysis, short: bool = False) -> str:
+    """The verdict in words; `short` drops the explanation of a dynamic gait (figure titles)."""
     if s.dynamic:
-        return "dynamic (valid when always): not statically supported by design"
+        return "dynamic (valid when always)" + ("" if short else ": not statically supported by design")
     if s.valid:
         return "valid"
     return f"INVALID on {len(s.violations)} interval{'s' * (len(s.violations) != 1)}"
