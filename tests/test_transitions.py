@@ -266,7 +266,7 @@ def _no_shift_beats_the_candidates(aA, aB, max_cycles, rng, extra=300):
     """The search evaluates only event coincidences and option-change points (no grid);
     evaluate the same per-shift problem at many other shifts, including both neighbours of
     every candidate, and check that none is strictly better than what the search returned."""
-    from gaitdsl import transition as T
+    from gaitdsl.transition import enumeration as E, problem as T
     try:
         found = search(aA, aB, max_cycles=max_cycles)
     except NoTransition:
@@ -277,7 +277,7 @@ def _no_shift_beats_the_candidates(aA, aB, max_cycles, rng, extra=300):
     others = {int(x) for x in rng.integers(0, p.tB, extra)} | {(c + d) % p.tB for c in cands for d in (-1, 1)}
     best = None if found is None else (found.ratio * p.L, -found.duration * p.Q)
     for s in sorted(others):
-        res, _ = T._evaluate_shift(p, s, None, T._options(p, s))
+        res, _ = E._evaluate_shift(p, s, None, T._options(p, s))
         if res is not None:
             assert best is not None and (res[0], res[1]) <= best, (s, res[:2], best)
 
@@ -399,7 +399,7 @@ def test_vectorised_count_rules_agree_with_the_evaluator():
     import random
 
     from gaitdsl.rules import AllOf, AnyOf, Compare, Not
-    from gaitdsl.transition import _rule_array
+    from gaitdsl.transition.enumeration import _rule_array
 
     rng = random.Random(3)
     n = 20
@@ -425,7 +425,7 @@ def test_vectorised_count_rules_agree_with_the_evaluator():
 def test_truncated_enumeration_still_returns_a_valid_transition(tmp_path, monkeypatch):
     """With the memory bound forced down, the enumeration is cut (also while durations prune
     it); what comes out is still a transition the checker accepts."""
-    from gaitdsl import transition as T
+    from gaitdsl.transition import problem as T
 
     n = 16
     legs = "\n".join(f"    leg {i + 1}" for i in range(n))

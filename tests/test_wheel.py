@@ -44,7 +44,7 @@ def test_wheel_carries_the_grammar_and_the_libraries(wheel):
     assert "gaitdsl/_data/grammar/gait.lark" in names
     assert "gaitdsl/_data/gaits/rhex/rhex.gait" in names
     assert "gaitdsl/_data/gaits/rhex/tripod.gait" in names
-    assert "gaitdsl/cli.py" in names
+    assert "gaitdsl/cli/__init__.py" in names and "gaitdsl/transition/search.py" in names
     assert not [n for n in names if n.startswith("tests/") or "__pycache__" in n]
 
 

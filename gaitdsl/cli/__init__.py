@@ -17,8 +17,8 @@ from typing import List, Optional
 
 import typer
 
-from .errors import format_text
-from .loader import UsageError
+from ..errors import format_text
+from ..loader import UsageError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="gaitc: check, compile, plot and transition gaits written in the .gait language.")
@@ -82,8 +82,8 @@ def check_validity(
     """Say, exactly, whether every instant of each gait and transition is supported."""
 
     def body() -> int:
-        from .api import check
-        from .report import gait_summary_line
+        from ..api import check
+        from ..report import gait_summary_line
 
         res = check(paths)
         if format == Fmt.json:
@@ -97,7 +97,7 @@ def check_validity(
                     for v in a.stance.violations:
                         typer.echo(f"    invalid on [{float(v.start):.6g}, {float(v.end):.6g}): {v.reason}")
                 else:
-                    from .timeline import transition_summary_line
+                    from ..timeline import transition_summary_line
 
                     typer.echo(transition_summary_line(res.transitions[name]))
         return 1 if res.errors else 0
@@ -114,8 +114,8 @@ def report(
     """Show each gait's stance-count table (paper Fig. 5/6), class, speeds and verdict."""
 
     def body() -> int:
-        from .api import check
-        from .report import gait_text
+        from ..api import check
+        from ..report import gait_text
 
         res = check(paths)
         if format == Fmt.json:
@@ -127,12 +127,12 @@ def report(
                 if name in res.gaits:
                     texts.append(gait_text(res.gaits[name]))
                 else:
-                    from .timeline import transition_text
+                    from ..timeline import transition_text
 
                     texts.append(transition_text(res.transitions[name]))
             typer.echo("\n\n".join(texts))
         if html is not None:
-            from .html import write_html
+            from ..html import write_html
 
             write_html(res, html)
         return 1 if res.errors else 0
@@ -151,8 +151,8 @@ def compile_cmd(
     """Write checked lookup tables, DIR/NAME.EXT per gait or transition, atomically."""
 
     def body() -> int:
-        from .api import blocking_errors, check, compile_outputs
-        from .emit import write_all
+        from ..api import blocking_errors, check, compile_outputs
+        from ..emit import write_all
 
         res = check(paths)
         outputs = compile_outputs(res, out, [f.value for f in formats], samples, allow_invalid)
@@ -208,7 +208,7 @@ def plot_cmd(
     """Draw the paper's figures: leg diagram, footfalls, stance count, transitions."""
 
     def body() -> int:
-        from .plot import run_plot_cli
+        from ..plot import run_plot_cli
 
         return run_plot_cli(path=path, out=out, name=name, all_dir=all_)
 
@@ -230,7 +230,7 @@ def simulate_cmd(
     """Play a gait or transition on a RHex-like MuJoCo model; report speed, roll, pitch, falls."""
 
     def body() -> int:
-        from .sim import VIDEO_FORMATS, SimSourceError, SimUnavailable, simulate, summary_text
+        from ..sim import VIDEO_FORMATS, SimSourceError, SimUnavailable, simulate, summary_text
 
         if terrain not in ("flat", "stairs"):
             raise UsageError(f"--terrain must be flat or stairs, not {terrain!r}")

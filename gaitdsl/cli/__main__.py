@@ -1,0 +1,5 @@
+"""`python -m gaitdsl.cli`: the same as the `gaitc` command."""
+
+from . import main
+
+main()

@@ -1,0 +1,331 @@
+"""The problem and its options: everything about (A, B) that does not depend on the shift.
+
+Ground-speed matching (eq. 9), the integer ticks of 1/Q s that clear every denominator,
+each leg's minimum flight time under its joints' `max speed`, the instants where a pause
+can end, each leg's switching options at a given shift, and the candidate shifts.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from ..analysis import GaitAnalysis
+from ..model import Gait, Robot
+from ..rules import AllOf, AnyOf, Compare, Evaluator, Not, Rule
+from ..timeline import FlightProfile, gait_angles
+
+DEFAULT_MAX_CYCLES = 3
+MAX_MAX_CYCLES = 8
+MAX_CELLS = 4_000_000  # combinations x intervals held at once; beyond it the enumeration is truncated
+FLIGHT_RESOLUTION = 48_000  # per target period: shortest flights allowed by `max speed` are rounded up to this
+FORWARD_CHECK_MIN = 512  # combinations above which options are filtered before enumerating
+LUT_LEGS = 16  # up to this many legs, validity of every stance set is tabulated once
+
+
+class NoTransition(Exception):
+    """No valid transition exists; `reason` says which constraint blocks it."""
+
+    def __init__(self, reason: str, near_miss: str | None = None):
+        super().__init__(reason)
+        self.reason, self.near_miss = reason, near_miss
+
+
+@dataclass(frozen=True)
+class Option:
+    """One way for a leg to switch: flight (liftoff → touchdown) or pause."""
+
+    kind: str  # "flight" | "pause"
+    start: int | Fraction  # integer ticks while searching (A at phase 0 at t = 0); seconds in results
+    end: int | Fraction
+    ratio: Fraction
+
+
+@dataclass
+class Found:
+    source: Gait
+    target: Gait
+    target_period: Fraction
+    speed_matched: bool
+    source_phase: Fraction
+    target_phase: Fraction
+    options: list[Option]  # per leg, times relative to the transition's start
+    duration: Fraction
+    ratio: Fraction
+    candidates_tried: int = 0
+    simple: bool = False
+    notes: list[str] = field(default_factory=list)
+
+
+def is_monotone(rule: Rule) -> bool:
+    """True when adding legs to the stance set can never make the rule fail."""
+    if isinstance(rule, Compare):
+        return rule.op in (">=", ">")
+    if isinstance(rule, (AllOf, AnyOf)):
+        return all(is_monotone(r) for r in rule.items)
+    if isinstance(rule, Not):
+        return False
+    return True
+
+
+def matched_period(A: Gait, B: Gait, aA: GaitAnalysis, aB: GaitAnalysis, speed_match: bool) -> tuple[Fraction, bool]:
+    """B's period after ground-speed matching (eq. 9): T_B' = T_B·|γ_B|/|γ_A|.
+
+    Speeds are compared in magnitude (climbing down matches climbing up at the same pace);
+    without strides, or with a zero speed, B keeps its own period."""
+    gA, gB = aA.ground_speed, aB.ground_speed
+    if speed_match and gA and gB:
+        return max(B.period * abs(gB) / abs(gA), fastest_period(aB)), True
+    return B.period, False
+
+
+def fastest_period(a: GaitAnalysis) -> Fraction:
+    """The shortest period at which gait a's shapes keep every joint within its max speed
+    (0 when no joint has one): speed matching never asks for more than the motors give."""
+    robot = a.gait.robot
+    need = Fraction(0)
+    for i in range(len(robot.legs)):
+        for j, joint in enumerate(robot.joints):
+            if joint.max_speed is not None and a.curves:
+                need = max(need, Fraction(a.curves[i][j].max_rate()) / Fraction(joint.max_speed))
+    return need
+
+
+def _min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) -> list[Fraction]:
+    """Per leg, the shortest retimed flight (s, exact) that keeps every joint within its max
+    speed: the flight profile's peak rate over the joint's limit (`timeline.FlightProfile`,
+    the same computation the checker uses)."""
+    robot = aA.gait.robot
+    out = []
+    for i in range(len(robot.legs)):
+        need = Fraction(0)
+        for j, joint in enumerate(robot.joints):
+            if joint.max_speed is None or not aA.curves or not aB.curves:
+                continue
+            prof = FlightProfile(aA, aB, i, j)
+            need = max(need, Fraction(prof.peak_rate) / Fraction(joint.max_speed) * Fraction(1 + 2e-9))
+        out.append(need)
+    return out
+
+
+def _lcm(a: int, b: int) -> int:
+    return a * b // math.gcd(a, b)
+
+
+def _held_phase(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str]) -> Fraction | None:
+    """Local phase u in B's stance [0, δ) where every joint holds `angles` (mod 2π for rotary)."""
+    B = aB.gait
+    delta = float(B.duties[leg])
+    if delta <= 0 or not aB.curves:
+        return None
+    u = np.linspace(0.0, delta, 2049)[:-1]
+    th, _ = aB.curves[leg][0].evaluate(u)
+    target = angles[0]
+    if kinds[0] == "rotary":
+        diff = np.mod(th - target + math.pi, 2 * math.pi) - math.pi
+    else:
+        diff = th - target
+    hits = np.nonzero(diff == 0)[0]
+    if len(hits):
+        u_star = float(u[hits[0]])
+    else:
+        flips = np.nonzero((np.sign(diff[:-1]) != np.sign(diff[1:])) & (np.abs(diff[:-1]) < 1.0))[0]
+        if not len(flips):
+            return None
+        a = flips[0]
+        u_star = float(u[a] - diff[a] * (u[a + 1] - u[a]) / (diff[a + 1] - diff[a]))
+    for j in range(1, len(angles)):
+        thj, _ = aB.curves[leg][j].evaluate(np.array([u_star]))
+        d = thj[0] - angles[j]
+        if kinds[j] == "rotary":
+            d = (d + math.pi) % (2 * math.pi) - math.pi
+        if abs(d) > 1e-3:
+            return None
+    return Fraction(u_star).limit_denominator(10**7)
+
+
+class _Problem:
+    """Everything about (A, B) that does not depend on the shift, in integer ticks of 1/Q s."""
+
+    def __init__(self, aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction, max_cycles: int,
+                 allow_pause: bool, order: list[list[int]] | None, rule: Rule):
+        self.aA, self.aB = aA, aB
+        self.A, self.B = A, B = aA.gait, aB.gait
+        self.robot: Robot = A.robot
+        n = self.n = len(self.robot.legs)
+        self.TA, self.TB = TA, TB = A.period, TB
+        self.K = K = max_cycles
+        joints = self.robot.joints
+        self.allow_pause = (allow_pause and self.robot.stance_pause_allowed and bool(joints)
+                            and bool(aA.curves) and bool(aB.curves))
+        self.order = order
+        self.rule = rule
+        self.monotone = is_monotone(rule)
+        self.ev = Evaluator(rule, self.robot.positions, self.robot.com)
+        self.valid_cache: dict[int, bool] = {}
+        self.lut = (np.array([self.ev.holds(m) for m in range(1 << n)], dtype=bool)
+                    if n <= LUT_LEGS else None)
+        lift_phase = [(o + d) % 1 for o, d in zip(A.offsets, A.duties)]
+        # pauses: hold A's angle at a liftoff or a touchdown until B's stance reaches it
+        self.pause_u: list[list[tuple[Fraction, Fraction]]] = [[] for _ in range(n)]  # (A phase of start, B u*)
+        if self.allow_pause:
+            kinds = [j.kind for j in joints]
+            for i in range(n):
+                for start_phase in (lift_phase[i],):
+                    t = np.array([float(start_phase * TA)])
+                    angles = [gait_angles(aA, i, j, Fraction(0), TA, t)[0][0] for j in range(len(joints))]
+                    u_star = _held_phase(aB, i, angles, kinds)
+                    if u_star is not None:
+                        self.pause_u[i].append((start_phase, u_star))
+        # ticks also resolve TB/48000, the resolution of the shortest flights that joint speed
+        # limits allow (those are rounded up to a tick)
+        dens = [TA.denominator, TB.denominator, (TB / FLIGHT_RESOLUTION).denominator]
+        for i in range(n):
+            for x in (A.offsets[i] * TA, A.duties[i] * TA, B.offsets[i] * TB, B.duties[i] * TB):
+                dens.append(x.denominator)
+            for _, u in self.pause_u[i]:
+                dens.append((u * TB).denominator)
+        Q = 1
+        for d in dens:
+            Q = _lcm(Q, d)
+        self.Q = Q
+        tick = lambda x: int(x * Q)  # exact: Q clears every denominator above
+        self.tA, self.tB = tick(TA), tick(TB)
+        self.horizon = tick((K + 2) * TA) + 2 * self.tB
+        self.min_flight = [math.ceil(x * Q) for x in _min_flight_times(aA, aB, TB)]
+        self.nominal_b = [tick((1 - d) * TB) for d in B.duties]
+        # ratios are integers over L, the lcm of the nominal flights, so comparing them is
+        # integer comparison; Fraction(r, L) only in results
+        L = 1
+        for nb in self.nominal_b:
+            if nb > 0:
+                L = _lcm(L, nb)
+        self.L = L
+        self.ratio_scale = [L // nb if nb > 0 else 0 for nb in self.nominal_b]
+        self.liftoffs = [[] if A.duties[i] >= 1 else [tick((lift_phase[i] + k) * TA) for k in range(K)]
+                         for i in range(n)]
+        span_lo, span_hi = -2 * self.tB, self.horizon + 2 * self.tB
+        self.a_pieces = [self._pieces(A.offsets[i], A.duties[i], self.tA, 0, self.horizon) for i in range(n)]
+        self.b_pieces0 = [self._pieces(B.offsets[i], B.duties[i], self.tB, span_lo, span_hi) for i in range(n)]
+        self.b_touch0 = [[tick((B.offsets[i] % 1 + k) * TB) for k in range(-2, (span_hi // max(self.tB, 1)) + 3)]
+                         for i in range(n)]
+        self.pause_starts = [[(tick(ph * TA) + k * self.tA, tick(u * TB)) for ph, u in self.pause_u[i]
+                              for k in range(K)] for i in range(n)]
+        self.a_events = sorted({x for pcs in self.a_pieces for piece in pcs for x in piece})
+
+    def _pieces(self, offset: Fraction, duty: Fraction, period: int, lo: int, hi: int) -> list[tuple[int, int]]:
+        if duty <= 0:
+            return []
+        if duty >= 1:
+            return [(lo, hi)]
+        td0 = int((offset % 1) * period)  # offset*period in ticks is exact (Q clears it)
+        length = int(duty * period)
+        out = []
+        k = (lo - td0) // period - 1
+        while True:
+            td = td0 + k * period
+            if td >= hi:
+                break
+            a, b = max(td, lo), min(td + length, hi)
+            if a < b:
+                out.append((a, b))
+            k += 1
+        return out
+
+    def valid(self, mask: int) -> bool:
+        v = self.valid_cache.get(mask)
+        if v is None:
+            v = self.valid_cache[mask] = self.ev.holds(mask)
+        return v
+
+    def ratio(self, leg: int, flight: int) -> int:
+        """min(1, flight / nominal flight) as an integer numerator over `self.L` (exact)."""
+        nominal = self.nominal_b[leg]
+        if nominal <= 0 or flight >= nominal:
+            return self.L
+        return flight * self.ratio_scale[leg]
+
+    def shifts(self) -> list[int]:
+        """Candidate shifts of B in [0, T_B') ticks, deterministic and sorted.
+
+        Between two shifts at which an A event of one leg coincides with a B event of
+        another, the order of all events that matter is fixed, so each combination's
+        validity is too; at the coincidence itself the sequence of stance sets is a
+        subsequence of either neighbour's, so it is valid whenever a neighbour is. Within
+        such a regime every flight lengthens with the shift: the min ratio rises and the
+        duration grows, so the best shift of a regime is one of its ends (coincidences) or
+        a point where a leg's options change: a flight reaches its nominal length
+        (saturation) or its shortest allowed length, or a pause would end at its start.
+        These are all the candidates: a point inside a regime is never strictly better
+        (tests/test_transitions.py checks the search against a plain grid search).
+
+        Only coincidences that can change a stance set count: leg i's A event at t and
+        leg j's B event at t (j ≠ i) with leg i possibly still in A (t ≤ its last switch
+        start) and leg j possibly already in B (t ≥ its first switch start)."""
+        tB, TB, Q, B = self.tB, self.TB, self.Q, self.B
+        starts = [self.liftoffs[i] + [t for t, _ in self.pause_starts[i]] for i in range(self.n)]
+        first = [min(s) if s else None for s in starts]
+        last = [max(s) if s else None for s in starts]
+        betas = []  # per leg, B's event times within one cycle, in ticks
+        for i in range(self.n):
+            td = int((B.offsets[i] % 1) * TB * Q)
+            bi = {td, int(((B.offsets[i] + B.duties[i]) % 1) * TB * Q)}
+            bi |= {(td + int(u * TB * Q)) % tB for _, u in self.pause_u[i]}  # pause ends
+            betas.append(sorted(bi))
+        a_events = [sorted({x for piece in pcs for x in piece}) for pcs in self.a_pieces]
+        cands = set()
+        for i in range(self.n):
+            if last[i] is None:
+                continue
+            for j in range(self.n):
+                if j == i or first[j] is None or first[j] > last[i]:
+                    continue
+                lo = bisect.bisect_left(a_events[i], first[j])
+                hi = bisect.bisect_right(a_events[i], last[i])
+                for t in a_events[i][lo:hi]:
+                    for b in betas[j]:
+                        cands.add((t - b) % tB)
+        for i in range(self.n):
+            td = int((B.offsets[i] % 1) * TB * Q)
+            for t1 in self.liftoffs[i]:
+                cands.add((t1 + self.nominal_b[i] - td) % tB)
+                cands.add((t1 + max(self.min_flight[i], 1) - td) % tB)
+            for t1, u in self.pause_starts[i]:
+                cands.add((t1 - u - td + 1) % tB)
+        cands.add(0)  # so that there is a candidate even when no event can ever coincide
+        return sorted(cands)
+
+
+# While searching, an option is a tuple (start, end, ratio, pause): times in integer ticks
+# with A at phase 0 at t = 0, the ratio as an integer over `_Problem.L`, pause a bool.
+_S, _E, _R, _P = range(4)
+
+
+def _options(p: _Problem, shift: int) -> list[list[tuple]]:
+    """Every leg's options for this shift (flights in order of touchdown, then pauses)."""
+    out = []
+    L = p.L
+    for i in range(p.n):
+        opts = []
+        touch = p.b_touch0[i]
+        need = max(p.min_flight[i], 1)
+        for t1 in p.liftoffs[i]:
+            k = bisect.bisect_left(touch, t1 + need - shift)
+            while k < len(touch):
+                t2 = touch[k] + shift
+                r = p.ratio(i, t2 - t1)
+                opts.append((t1, t2, r, False))
+                if r >= L:
+                    break
+                k += 1
+        for t1, u in p.pause_starts[i]:
+            k = bisect.bisect_left(touch, t1 - u - shift + 1)  # first B stance with td + u > t1
+            if k < len(touch):
+                opts.append((t1, touch[k] + shift + u, L, True))
+        out.append(opts)
+    return out
+

@@ -1,0 +1,102 @@
+"""The front of the search: a transition from A to B, searched or an instant switch."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from ..analysis import GaitAnalysis
+from ..rules import Rule
+from .enumeration import _evaluate_shift, _min_window, _ratio_bound
+from .problem import (DEFAULT_MAX_CYCLES, MAX_MAX_CYCLES, Found, NoTransition, Option, _min_flight_times, _options,
+                      _P, _Problem, _R, _S, _E, matched_period)
+from .simple import simple_found, simple_switches
+
+
+def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_cycles: int = DEFAULT_MAX_CYCLES,
+           allow_pause: bool = True, order: list[list[int]] | None = None, rule: Rule | None = None) -> Found:
+    """Find the best flight-retimed (and paused) transition from A to B; raise NoTransition."""
+    A, B = aA.gait, aB.gait
+    if A.robot.name != B.robot.name:
+        raise NoTransition(f"{A.name!r} is on robot {A.robot.name!r} and {B.name!r} on {B.robot.name!r}")
+    if not 1 <= max_cycles <= MAX_MAX_CYCLES:
+        raise NoTransition(f"--max-cycles must be between 1 and {MAX_MAX_CYCLES}")
+    rule = rule or A.robot.rule
+    TB, matched = matched_period(A, B, aA, aB, speed_match)
+    p = _Problem(aA, aB, TB, max_cycles, allow_pause, order, rule)
+    for g, a in ((A, aA), (B, aB)):
+        bad = [iv for iv in a.stance.intervals if not p.valid(iv.mask)]
+        if bad:
+            raise NoTransition(f"gait {g.name!r} itself breaks `{rule_text_of(rule)}` on "
+                               f"[{float(bad[0].start):.4g}, {float(bad[0].end):.4g}) of its cycle "
+                               f"({p.ev.explain(bad[0].mask)}), so no transition {'out of' if g is A else 'into'} "
+                               "it stays valid")
+    for i in range(p.n):
+        if not p.liftoffs[i] and not p.pause_starts[i]:
+            raise NoTransition(f"leg {A.robot.legs[i].id} never lifts off in {A.name!r} (duty 1) and cannot "
+                               "pause into the target")
+    best = None
+    near = None
+    tried = 0
+    # most promising shifts first (highest ratio bound, then shortest duration bound), so
+    # the bounds prune the rest
+    ranked = []
+    for shift in p.shifts():
+        opts = _options(p, shift)
+        if all(opts):
+            ub = _ratio_bound(opts)
+            ranked.append((-ub, _min_window(opts, ub), shift, opts))
+    ranked.sort(key=lambda x: (x[0], x[1], x[2]))
+    for _, window, shift, opts in ranked:
+        tried += 1
+        res, _ = _evaluate_shift(p, shift, best, opts, window=window)
+        if res is not None and (best is None or (res[0], res[1]) > (best[0], best[1])):
+            best = res
+    if best is None:
+        # nothing valid: go again, only to find the least-bad attempt for the explanation
+        for _, _, shift, opts in ranked:
+            _, miss = _evaluate_shift(p, shift, None, opts, explain=True)
+            if miss is not None and (near is None or miss[0] < near[0]):
+                near = miss
+        why = f"no start phase keeps `{rule_text_of(rule)}` with every leg switching once within {max_cycles} cycles"
+        raise NoTransition(why, near[1] if near else None)
+    ratio, neg_duration, shift, sel, start = best
+    Q, L = p.Q, p.L
+    # rebase: the transition starts at the first switch
+    opts = [Option("pause" if o[_P] else "flight", Fraction(o[_S] - start, Q), Fraction(o[_E] - start, Q),
+                   Fraction(o[_R], L)) for o in sel]
+    ratio = Fraction(ratio, L)
+    source_phase = (Fraction(start, Q) / p.TA) % 1
+    target_phase = (Fraction(start - shift, Q) / TB) % 1
+    return Found(A, B, TB, matched, source_phase, target_phase, opts, Fraction(-neg_duration, Q), ratio, tried)
+
+
+
+def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True,
+                    max_cycles: int = DEFAULT_MAX_CYCLES, allow_pause: bool = True,
+                    order: list[list[int]] | None = None) -> Found:
+    """The searched transition or an instant switch at a shared configuration (§5.5),
+    whichever is better by (ratio, shortest duration); an instant switch wins ties."""
+    candidates: list[Found] = []
+    failure: NoTransition | None = None
+    try:
+        candidates.append(search(aA, aB, speed_match=speed_match, max_cycles=max_cycles,
+                                 allow_pause=allow_pause, order=order))
+    except NoTransition as e:
+        failure = e
+    if order is None and failure is None or (failure is not None and "itself breaks" not in failure.reason):
+        TB, matched = matched_period(aA.gait, aB.gait, aA, aB, speed_match)
+        need = _min_flight_times(aA, aB, TB)
+        for phase in simple_switches(aA, aB)[:4]:
+            f = simple_found(aA, aB, phase, TB, matched)
+            if all(o.kind == "pause" or o.end - o.start >= need[i] for i, o in enumerate(f.options)):
+                candidates.append(f)
+    if not candidates:
+        raise failure
+    return max(candidates, key=lambda f: (f.ratio, -f.duration, f.simple))
+
+
+def rule_text_of(rule: Rule) -> str:
+    from ..rules import rule_text
+
+    return rule_text(rule)
+
