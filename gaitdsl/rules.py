@@ -66,18 +66,20 @@ def _fmt(x: Fraction) -> str:
     return repr(round(f, 12)) if abs(f) >= 1e-4 else repr(f)
 
 
-def rule_text(rule: Rule, top: bool = True) -> str:
-    """Canonical text of a rule, as written in a `.gait` file."""
+def rule_text(rule: Rule, top: bool = True, number=None) -> str:
+    """Canonical text of a rule, as written in a `.gait` file (`number` formats thresholds:
+    by default rounded for reading; `transition.exact_text` writes them exactly)."""
+    fmt = number or _fmt
     if isinstance(rule, Always):
         return "always"
     if isinstance(rule, Compare):
         q = rule.quantity + (f"({rule.group})" if rule.group else "")
         unit = " m" if rule.quantity == "margin" else ""
-        return f"{q} {rule.op} {_fmt(rule.threshold)}{unit}"
+        return f"{q} {rule.op} {fmt(rule.threshold)}{unit}"
     if isinstance(rule, Not):
-        return "not " + rule_text(rule.inner, top=False)
+        return "not " + rule_text(rule.inner, top=False, number=number)
     joiner = " and " if isinstance(rule, AllOf) else " or "
-    s = joiner.join(rule_text(r, top=False) for r in rule.items)
+    s = joiner.join(rule_text(r, top=False, number=number) for r in rule.items)
     return s if top else f"({s})"
 
 

@@ -106,8 +106,10 @@ gait walk on quad { period 1 s offset 0 0.25 0.5 0.75 duty 0.75 }
     assert not (p.parent / "x.gait").exists()
 
 
-def test_no_transition_explains_the_blocking_constraint(write, gaitc):
-    # rule needs 3 of 4 legs; the target lifts two legs at once, so it breaks the rule itself
+def test_a_dynamic_target_is_reached_under_its_own_rule_and_the_robots_rule_explains_why_not(write, gaitc):
+    # the robot needs 3 of 4 legs; the trot lifts two legs at once and declares `valid when
+    # always`: by default the transition is checked by the trot's own rule (the walk keeps it),
+    # and the file says so; under the robot's rule the trot itself breaks it
     p = write("r.gait", """robot quad {
     leg 1
     leg 2
@@ -119,8 +121,13 @@ gait walk on quad { period 1 s offset 0 0.25 0.5 0.75 duty 0.75 }
 gait trot on quad { period 1 s offset 0 0.5 0.5 0 duty 0.5 valid when always }
 """)
     r = gaitc("transition", p, p, "--from", "walk", "--to", "trot", "-o", p.parent / "x.gait")
-    assert r.returncode == 1, r.stdout + r.stderr
-    assert "stance 2 < 3" in r.stderr and "trot" in r.stderr
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "    valid when always\n" in (p.parent / "x.gait").read_text()
+    res = gaitdsl.check([str(p)])
+    from gaitdsl.transition import GaitBreaksRule
+    with pytest.raises(GaitBreaksRule) as e:
+        search(res.gaits["walk"], res.gaits["trot"], rule=res.gaits["walk"].gait.robot.rule)
+    assert "stance 2 < 3" in e.value.reason and "trot" in e.value.reason
 
 
 def test_cli_writes_a_transition_file_that_checks(tmp_path, gaitc):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ..transition import NoTransition, generate, recheck
+from ..transition import GaitBreaksRule, NoTransition, generate, recheck
 
 
 def _echo(msg: str, err: bool = False) -> None:
@@ -67,7 +67,7 @@ def run_transition_cli(*, a, b, from_, to, out, fmt, all_dir, speed_match, max_c
         msg = f"no transition from {a_name!r} to {b_name!r}: {e.reason}"
         if e.near_miss:
             hint = f"best near miss: {e.near_miss}"
-        elif "itself breaks" in e.reason:
+        elif isinstance(e, GaitBreaksRule):
             hint = ("a gait that is not statically supported (e.g. `valid when always`) admits no statically "
                     "valid transition; write one by hand with its own `valid when` rule")
         else:

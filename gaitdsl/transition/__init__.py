@@ -23,12 +23,14 @@ The search, for gaits A and B on one robot:
    the blended flight is (max |dθ/ds|)/(t₂ − t₁), so each leg has a minimum flight time.
 """
 
-from .problem import (DEFAULT_MAX_CYCLES, MAX_MAX_CYCLES, Found, NoTransition, Option, fastest_period, is_monotone,
+from .problem import (DEFAULT_MAX_CYCLES, MAX_MAX_CYCLES, DifferentRobots, Found, GaitBreaksRule, LegCannotSwitch,
+                      NoTransition, Option, fastest_period, is_monotone,
                       matched_period)
-from .search import best_transition, search
+from .search import best_transition, choose_rule, search
 from .simple import simple_found, simple_switches
 from .source import exact_text, generate, parse_order, recheck, transition_source
 
-__all__ = ["DEFAULT_MAX_CYCLES", "MAX_MAX_CYCLES", "Found", "NoTransition", "Option", "best_transition",
+__all__ = ["DEFAULT_MAX_CYCLES", "MAX_MAX_CYCLES", "DifferentRobots", "Found", "GaitBreaksRule", "LegCannotSwitch",
+           "choose_rule", "NoTransition", "Option", "best_transition",
            "exact_text", "fastest_period", "generate", "is_monotone", "matched_period", "parse_order", "recheck",
            "search", "simple_found", "simple_switches", "transition_source"]

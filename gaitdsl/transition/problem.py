@@ -35,6 +35,21 @@ class NoTransition(Exception):
         self.reason, self.near_miss = reason, near_miss
 
 
+class GaitBreaksRule(NoTransition):
+    """A or B itself breaks the rule the transition is checked against, so no transition
+    into or out of it can keep the rule (a dynamic gait under a static rule, or two gaits
+    that each break the other's `valid when`)."""
+
+
+class LegCannotSwitch(NoTransition):
+    """Some leg has no way at all to go from A to B (e.g. held down by both gaits at
+    different joint angles)."""
+
+
+class DifferentRobots(NoTransition):
+    """A and B are gaits of different robots (G408)."""
+
+
 @dataclass(frozen=True)
 class Option:
     """One way for a leg to switch: flight (liftoff → touchdown) or pause."""
@@ -59,6 +74,7 @@ class Found:
     candidates_tried: int = 0
     simple: bool = False
     notes: list[str] = field(default_factory=list)
+    rule: Rule | None = None  # the rule it was checked against (written as its `valid when`)
 
 
 def is_monotone(rule: Rule) -> bool:

@@ -5,35 +5,71 @@ from __future__ import annotations
 from fractions import Fraction
 
 from ..analysis import GaitAnalysis
-from ..rules import Rule
+from ..rules import Evaluator, Rule
 from .enumeration import _evaluate_shift, _min_window, _ratio_bound
-from .problem import (DEFAULT_MAX_CYCLES, MAX_MAX_CYCLES, Found, NoTransition, Option, _min_flight_times, _options,
+from .problem import (DEFAULT_MAX_CYCLES, MAX_MAX_CYCLES, DifferentRobots, Found, GaitBreaksRule, LegCannotSwitch,
+                      NoTransition, Option, _min_flight_times, _options,
                       _P, _Problem, _R, _S, _E, matched_period)
 from .simple import simple_found, simple_switches
 
 
+def _breaks(a: GaitAnalysis, rule: Rule) -> list:
+    """The intervals of gait a's cycle on which `rule` fails (exact)."""
+    robot = a.gait.robot
+    ev = Evaluator(rule, robot.positions, robot.com)
+    return [iv for iv in a.stance.intervals if not ev.holds(iv.mask)]
+
+
+def choose_rule(aA: GaitAnalysis, aB: GaitAnalysis, rule: Rule | None = None) -> Rule:
+    """The rule a transition from A to B is checked against (docs/language.md §8.2): the
+    given one; else the gaits' common rule; else B's own when A satisfies it, else A's own
+    when B satisfies it. Raises GaitBreaksRule when a gait breaks the rule it would get."""
+    A, B = aA.gait, aB.gait
+    if rule is None:
+        if A.rule == B.rule:
+            rule = A.rule
+        elif not _breaks(aA, B.rule):
+            rule = B.rule
+        elif not _breaks(aB, A.rule):
+            rule = A.rule
+        else:
+            bad_a, bad_b = _breaks(aA, B.rule)[0], _breaks(aB, A.rule)[0]
+            ev_a = Evaluator(B.rule, A.robot.positions, A.robot.com)
+            ev_b = Evaluator(A.rule, A.robot.positions, A.robot.com)
+            raise GaitBreaksRule(
+                f"neither gait satisfies the other's rule: {A.name!r} breaks {B.name!r}'s `{rule_text_of(B.rule)}` "
+                f"on [{float(bad_a.start):.4g}, {float(bad_a.end):.4g}) ({ev_a.explain(bad_a.mask)}), and "
+                f"{B.name!r} breaks {A.name!r}'s `{rule_text_of(A.rule)}` on [{float(bad_b.start):.4g}, "
+                f"{float(bad_b.end):.4g}) ({ev_b.explain(bad_b.mask)})")
+    for g, a in ((A, aA), (B, aB)):
+        bad = _breaks(a, rule)
+        if bad:
+            ev = Evaluator(rule, A.robot.positions, A.robot.com)
+            raise GaitBreaksRule(f"gait {g.name!r} itself breaks `{rule_text_of(rule)}` on "
+                                 f"[{float(bad[0].start):.4g}, {float(bad[0].end):.4g}) of its cycle "
+                                 f"({ev.explain(bad[0].mask)}), so no transition {'out of' if g is A else 'into'} "
+                                 "it keeps that rule")
+    return rule
+
+
 def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_cycles: int = DEFAULT_MAX_CYCLES,
            allow_pause: bool = True, order: list[list[int]] | None = None, rule: Rule | None = None) -> Found:
-    """Find the best flight-retimed (and paused) transition from A to B; raise NoTransition."""
+    """Find the best flight-retimed (and paused) transition from A to B; raise NoTransition.
+
+    `rule` defaults to `choose_rule(aA, aB)`; `max_cycles` must be in 1..MAX_MAX_CYCLES
+    (ValueError otherwise: the caller's mistake, not a property of the gaits)."""
     A, B = aA.gait, aB.gait
     if A.robot.name != B.robot.name:
-        raise NoTransition(f"{A.name!r} is on robot {A.robot.name!r} and {B.name!r} on {B.robot.name!r}")
+        raise DifferentRobots(f"{A.name!r} is on robot {A.robot.name!r} and {B.name!r} on {B.robot.name!r}")
     if not 1 <= max_cycles <= MAX_MAX_CYCLES:
-        raise NoTransition(f"--max-cycles must be between 1 and {MAX_MAX_CYCLES}")
-    rule = rule or A.robot.rule
+        raise ValueError(f"max_cycles must be between 1 and {MAX_MAX_CYCLES}, not {max_cycles}")
+    rule = choose_rule(aA, aB, rule)
     TB, matched = matched_period(A, B, aA, aB, speed_match)
     p = _Problem(aA, aB, TB, max_cycles, allow_pause, order, rule)
-    for g, a in ((A, aA), (B, aB)):
-        bad = [iv for iv in a.stance.intervals if not p.valid(iv.mask)]
-        if bad:
-            raise NoTransition(f"gait {g.name!r} itself breaks `{rule_text_of(rule)}` on "
-                               f"[{float(bad[0].start):.4g}, {float(bad[0].end):.4g}) of its cycle "
-                               f"({p.ev.explain(bad[0].mask)}), so no transition {'out of' if g is A else 'into'} "
-                               "it stays valid")
     for i in range(p.n):
         if not p.liftoffs[i] and not p.pause_starts[i]:
-            raise NoTransition(f"leg {A.robot.legs[i].id} never lifts off in {A.name!r} (duty 1) and cannot "
-                               "pause into the target")
+            raise LegCannotSwitch(f"leg {A.robot.legs[i].id} never lifts off in {A.name!r} (duty 1) and cannot "
+                                  "pause into the target")
     best = None
     near = None
     tried = 0
@@ -67,27 +103,29 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     ratio = Fraction(ratio, L)
     source_phase = (Fraction(start, Q) / p.TA) % 1
     target_phase = (Fraction(start - shift, Q) / TB) % 1
-    return Found(A, B, TB, matched, source_phase, target_phase, opts, Fraction(-neg_duration, Q), ratio, tried)
+    return Found(A, B, TB, matched, source_phase, target_phase, opts, Fraction(-neg_duration, Q), ratio, tried,
+                 rule=rule)
 
 
 
 def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True,
                     max_cycles: int = DEFAULT_MAX_CYCLES, allow_pause: bool = True,
-                    order: list[list[int]] | None = None) -> Found:
+                    order: list[list[int]] | None = None, rule: Rule | None = None) -> Found:
     """The searched transition or an instant switch at a shared configuration (§5.5),
     whichever is better by (ratio, shortest duration); an instant switch wins ties."""
     candidates: list[Found] = []
     failure: NoTransition | None = None
     try:
         candidates.append(search(aA, aB, speed_match=speed_match, max_cycles=max_cycles,
-                                 allow_pause=allow_pause, order=order))
+                                 allow_pause=allow_pause, order=order, rule=rule))
     except NoTransition as e:
         failure = e
-    if order is None and failure is None or (failure is not None and "itself breaks" not in failure.reason):
+    if order is None and failure is None or (failure is not None and not isinstance(failure, (GaitBreaksRule, DifferentRobots))):
         TB, matched = matched_period(aA.gait, aB.gait, aA, aB, speed_match)
         need = _min_flight_times(aA, aB, TB)
         for phase in simple_switches(aA, aB)[:4]:
             f = simple_found(aA, aB, phase, TB, matched)
+            f.rule = choose_rule(aA, aB, rule)
             if all(o.kind == "pause" or o.end - o.start >= need[i] for i, o in enumerate(f.options)):
                 candidates.append(f)
     if not candidates:

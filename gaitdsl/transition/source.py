@@ -7,6 +7,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from ..model import Robot
+from ..rules import Rule, rule_text
 from .problem import Found, fastest_period
 from .search import best_transition
 
@@ -78,6 +79,8 @@ def transition_source(found: Found, name: str, imports: list[str]) -> str:
         lines.append(f"    leg {leg.id} {o.kind} {exact_text(o.start)} s -> {exact_text(o.end)} s"
                      + (f"   # ratio {float(o.ratio):.4g}" if o.kind == "flight" else ""))
     lines.append(f"    end {exact_text(found.duration)} s")
+    if found.rule is not None:
+        lines.append(f"    valid when {rule_text(found.rule, number=exact_text)}")
     lines.append("}")
     return "\n".join(lines) + "\n"
 
@@ -110,11 +113,12 @@ def _file_of(res, display: str) -> Path | None:
 
 
 def generate(res, a_name: str, b_name: str, out_path: Path, *, speed_match: bool, max_cycles: int,
-             order: str | None, allow_pause: bool = True, name: str | None = None) -> tuple[str, Found]:
+             order: str | None, allow_pause: bool = True, name: str | None = None,
+             rule: Rule | None = None) -> tuple[str, Found]:
     """Search A -> B and return the transition file's text (imports relative to out_path)."""
     aA, aB = res.gaits[a_name], res.gaits[b_name]
     found = best_transition(aA, aB, speed_match=speed_match, max_cycles=max_cycles, allow_pause=allow_pause,
-                            order=parse_order(order, aA.gait.robot))
+                            order=parse_order(order, aA.gait.robot), rule=rule)
     imports = []
     for g in (found.source, found.target):
         imp = _import_path(g.source, _file_of(res, g.source), out_path)
