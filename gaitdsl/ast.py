@@ -220,7 +220,7 @@ class GaitDecl:
 @record(frozen=True)
 class Switch:
     leg: Name
-    kind: str  # "flight" | "pause"
+    kind: str  # "flight" | "pause" | "lift"
     start: Num
     start_unit: Unit | None
     end: Num

@@ -92,6 +92,8 @@ CODES: dict[str, ErrorCode] = _registry(
     ErrorCode("G413", "target gait too fast for a joint at its target period", "warning",
               "target period 0.3 s   # the stair gait's flights then need 102 rad/s"),
     # ---- G5xx: resource limits
+    ErrorCode("G414", "flight too short for the leg, or a joint jump", "error",
+              "leg LF flight 0.5 s -> 0.52 s   # LF stands in the source gait; the target swings it for 0.3 s"),
     ErrorCode("G501", "file too large", "error", "(a file over the size limit)"),
     ErrorCode("G502", "too many legs", "error", "(a robot with more legs than the limit)"),
     ErrorCode("G503", "imports nested too deeply", "error", "(an import chain deeper than the limit)"),
@@ -156,6 +158,8 @@ FIXES: dict[str, str] = {
     "G411": "Add the missing `from`, `to`, `target period` or `end` line.",
     "G412": "Relax the rule, allow stance pauses, or choose other gaits; the message names the blocking constraint.",
     "G413": "Give a longer `target period` (gaitc transition caps ground-speed matching at the fastest period the joints allow).",
+    "G414": "Give the flight at least its floor (docs/language.md §8.1): the leg's nominal flight in the gait "
+            "that has one, and the joints' speed minimum; start and end it where the joint angles meet.",
     "G501": "Split the file; gait files are small.",
     "G502": "Use at most 64 legs per robot.",
     "G503": "Import what you need directly rather than through a chain of more than 64 files.",

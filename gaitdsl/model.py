@@ -95,7 +95,7 @@ class LegSwitch(_Model):
     model_config = ConfigDict(defer_build=True)  # transitions only: built on first use
 
     leg: int  # index in leg order
-    kind: Literal["flight", "pause"]
+    kind: Literal["flight", "pause", "lift"]  # lift: into a flight B never lands
     start: Fraction  # seconds since the transition began
     end: Fraction
     span: Span | None = None

@@ -22,7 +22,7 @@ from .resources import grammar_file
 KEYWORDS = frozenset(
     """import robot leg at joint rotary limited max speed com group valid when stance pause
     allowed forbidden or and not always margin gait on period frequency stride offset duty
-    shape buehler keyframes linear cubic flight transition from to target end""".split()
+    shape buehler keyframes linear cubic flight lift transition from to target end""".split()
 )
 UNITS = ("deg", "rad", "s", "ms", "Hz", "m", "cm", "mm", "rad/s", "deg/s")
 MAX_EXPONENT = 1000  # |exponent| of a decimal literal; refused before building a huge Fraction
@@ -331,7 +331,7 @@ class _Builder:
                 rules.append(self.valid(it))
             elif k == "switch_item":
                 lid, kind, a, au, b, bu = it.children
-                switches.append(ast.Switch(self.leg_id(lid), "flight" if kind.data == "flight_kind" else "pause",
+                switches.append(ast.Switch(self.leg_id(lid), kind.data[:-len("_kind")],
                                            self.num(a), self.unit(au), self.num(b), self.unit(bu), s))
         return ast.TransitionDecl(self.decl_name(name), self.name(robot), tuple(src), tuple(dst), tuple(tper),
                                   tuple(switches), tuple(end), tuple(rules), self.sp(t), self.file)

@@ -497,7 +497,7 @@ def transition_figure(ta, sampler=None, samples: int = 2000):
                 ax.set_label(f"leg:{robot.legs[i].id}:{joint.name}")
                 _shade(ax, spans[i], STANCE_FACE, "stance")
                 sw = switches.get(i)
-                if sw is not None and sw.kind == "flight":
+                if sw is not None and sw.kind != "pause":
                     _shade(ax, [(sw.start, sw.end)], RETIMED_FACE, "retimed")
                 elif sw is not None:
                     _shade(ax, [(sw.start, sw.end)], PAUSE_FACE, "pause", alpha=0.6)

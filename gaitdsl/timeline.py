@@ -64,6 +64,23 @@ def stance_pieces_in_time(g: Gait, leg: int, phase0: Fraction, period: Fraction,
     return out
 
 
+def _t(x: Fraction) -> str:
+    return f"{float(x):.6g} s"
+
+
+def flight_floor(A: Gait, B: Gait, TA: Fraction, TB: Fraction, leg: int, kind: str = "flight") -> tuple[Fraction, str]:
+    """The shortest flight leg `leg` may make from A to B, apart from its joints' speed
+    minimum (G409), and why (docs/language.md §8.1): its nominal flight in A when B holds it
+    down throughout or never lands it, and its nominal flight in B when A holds it down."""
+    dA, dB = A.duties[leg], B.duties[leg]
+    floor, whose = Fraction(0), ""
+    if (dB == 1 or kind == "lift") and 0 < dA < 1:
+        floor, whose = (1 - dA) * TA, f"its nominal flight in {A.name!r}"
+    if dA == 1 and 0 < dB < 1 and (1 - dB) * TB > floor:
+        floor, whose = (1 - dB) * TB, f"its nominal flight in {B.name!r}, which it joins from standing"
+    return floor, whose
+
+
 def nearest_event(t: Fraction, phase0: Fraction, period: Fraction, event_phase: Fraction) -> Fraction:
     """The instant closest to t at which phase0 + t/period ≡ event_phase (mod 1)."""
     k = round(phase_at(phase0, period, t) - event_phase)
@@ -154,18 +171,31 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
     for sw in t.switches:
         i, leg = sw.leg, robot.legs[sw.leg].id
         t1, t2 = sw.start, sw.end
-        if sw.kind == "flight":
-            if not 0 < A.duties[i] < 1:
-                ds.append(diag("G401", f"leg {leg} never lifts off in {A.name!r} (duty {float(A.duties[i]):g})", sw.span))
+        if sw.kind in ("flight", "lift"):
+            dA, dB = A.duties[i], B.duties[i]
+            if sw.kind == "flight" and dB == 0:
+                ds.append(diag("G402", f"leg {leg} never touches down in {B.name!r} (duty 0), so it cannot touch down "
+                               f"at {float(t2):.6g} s", sw.span,
+                               f"write `leg {leg} lift {_t(t1)} -> T2`: it lifts off and joins {B.name!r}'s flight at "
+                               "T2, the start of its cycle there"))
                 continue
-            lift = nearest_event(t1, a0, TA, A.offsets[i] + A.duties[i])
+            if sw.kind == "lift" and dB != 0:
+                ds.append(diag("G402", f"`lift` is for a leg the target gait never lands, but {B.name!r} lands leg "
+                               f"{leg} (duty {float(dB):g})", sw.span,
+                               f"write `leg {leg} flight LIFTOFF -> TOUCHDOWN`"))
+                continue
+            # a leg A always holds down may lift off at any instant (§8.1); one A never
+            # lands leaves A's flight at the start of its cycle (phase = its offset)
+            lift = t1 if dA == 1 else nearest_event(t1, a0, TA, A.offsets[i] + dA)
             if abs(lift - t1) > MATCH_TOLERANCE:
                 ds.append(diag("G401", f"leg {leg} lifts off at {float(t1):.6g} s, but in {A.name!r} it lifts off "
                                f"at {float(lift):.6g} s (nearest)", sw.span,
                                f"liftoffs of leg {leg} are {float(A.duties[i] * TA):.6g} s after its touchdowns, "
                                f"every {float(TA):.6g} s"))
                 continue
-            td = nearest_event(t2, b0, TB, B.offsets[i])
+            # a leg B always holds down may land at any instant; a lift joins B's flight at
+            # the start of the leg's B cycle
+            td = t2 if dB == 1 else nearest_event(t2, b0, TB, B.offsets[i])
             if abs(td - t2) > MATCH_TOLERANCE:
                 ds.append(diag("G402", f"leg {leg} touches down at {float(t2):.6g} s, but in {B.name!r} it touches "
                                f"down at {float(td):.6g} s (nearest)", sw.span,
@@ -175,7 +205,13 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
                 ds.append(diag("G410", f"leg {leg} touches down ({float(td):.6g} s) before it lifts off "
                                f"({float(lift):.6g} s)", sw.span))
                 continue
-            snapped.append(LegSwitch(leg=i, kind="flight", start=lift, end=td, span=sw.span))
+            floor, whose = flight_floor(A, B, TA, TB, i, sw.kind)
+            if td - lift < floor - MATCH_TOLERANCE:
+                ds.append(diag("G414", f"leg {leg}'s flight lasts {float(td - lift):.6g} s, shorter than its floor "
+                               f"{float(floor):.6g} s ({whose})", sw.span,
+                               f"give it at least {float(floor):.6g} s (docs/language.md §8.1)"))
+                continue
+            snapped.append(LegSwitch(leg=i, kind=sw.kind, start=lift, end=td, span=sw.span))
         else:
             if not in_gait_stance(A, i, a0, TA, t1, closed=True):
                 ds.append(diag("G405", f"leg {leg} is not in stance in {A.name!r} at {float(t1):.6g} s, so it "
@@ -225,6 +261,7 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
         ta.plans = [_plan(ta, s) for s in snapped]
         _check_flight_speeds(ta)
         _check_pause_angles(ta)
+        _check_flight_joins(ta)
         _check_target_speed(ta)
     else:
         ta.plans = [LegPlan(s, 0.0, 0.0, [], _ratio(B, TB, s)) for s in snapped]
@@ -242,7 +279,7 @@ def _merge(p: list[tuple[Fraction, Fraction]]) -> list[tuple[Fraction, Fraction]
 
 
 def _ratio(B: Gait, TB: Fraction, s: LegSwitch) -> float:
-    if s.kind == "pause":
+    if s.kind in ("pause", "lift") or B.duties[s.leg] == 0:
         return 1.0
     nominal = (1 - B.duties[s.leg]) * TB
     if nominal <= 0:
@@ -296,7 +333,7 @@ def _plan(ta: TransitionAnalysis, s: LegSwitch) -> LegPlan:
         held = _angle_a(ta, i, j, s)
         th_b = gait_angles(ta.target, i, j, b0, TB, np.array([float(s.end)]))[0][0]
         rotary = joint.kind == "rotary"
-        if s.kind == "flight":
+        if s.kind != "pause":
             prof = FlightProfile(ta.source, ta.target, i, j)
             # the profile is in A's curve coordinates; `offset` moves it to the table's turns
             offset = 2 * math.pi * round((held - prof.a0) / (2 * math.pi)) if rotary else 0.0
@@ -335,7 +372,7 @@ def _check_flight_speeds(ta: TransitionAnalysis) -> None:
     robot = ta.transition.robot
     for plan in ta.plans:
         s = plan.switch
-        if s.kind != "flight" or s.end <= s.start:
+        if s.kind == "pause" or s.end <= s.start:
             continue
         for j, joint in enumerate(robot.joints):
             if joint.max_speed is None:
@@ -346,6 +383,43 @@ def _check_flight_speeds(ta: TransitionAnalysis) -> None:
                     "G409", f"leg {robot.legs[s.leg].id}'s retimed flight reaches {peak:.4g} rad/s on joint "
                     f"{joint.name}; its max speed is {joint.max_speed:.4g} rad/s", s.span or ta.span,
                     "give the flight more time (a later touchdown)"))
+
+
+JOIN_TOLERANCE = 1e-6  # rad: a flight's ends meet the gaits' angles this closely
+
+
+def _check_flight_joins(ta: TransitionAnalysis) -> None:
+    """A flight must leave A's angle at its liftoff and meet B's at its touchdown: it does
+    by construction at a liftoff and touchdown of the gaits, so this bites where an instant
+    is free (§8.1) or the flight has no length (a zero-length flight is a jump unless the
+    angles agree)."""
+    A, a0, TA, B, b0, TB = _a_b(ta)
+    robot = ta.transition.robot
+    for plan in ta.plans:
+        s = plan.switch
+        if s.kind == "pause":
+            continue
+        for j, joint in enumerate(robot.joints):
+            prof = plan.profiles[j]
+            start = float(prof.evaluate(np.array([0.0]))[0][0]) + plan.offsets[j]
+            end = float(prof.evaluate(np.array([1.0]))[0][0]) + plan.offsets[j]
+            held = _angle_a(ta, s.leg, j, s)
+            th_b = float(gait_angles(ta.target, s.leg, j, b0, TB, np.array([float(s.end)]))[0][0]) + plan.b_shift[j]
+            gaps = [("at its liftoff", abs(held - start), held, start), ("at its touchdown", abs(end - th_b), end, th_b)]
+            if s.end == s.start:
+                gaps.append(("in no time", abs(end - start), start, end))
+            for where, gap, x, y in gaps:
+                if gap > JOIN_TOLERANCE:
+                    ta.diagnostics.append(diag(
+                        "G414", f"leg {robot.legs[s.leg].id}'s {s.kind} jumps {math.degrees(gap):.4g}° on joint "
+                        f"{joint.name} {where} ({math.degrees(x):.4g}° to {math.degrees(y):.4g}°)",
+                        s.span or ta.span,
+                        "a flight starts at a liftoff and ends at a touchdown of the gaits, where the angles meet; "
+                        "give it time (a later touchdown), or use `pause T -> T` where the angles agree"))
+                    break
+            else:
+                continue
+            break
 
 
 def _check_target_speed(ta: TransitionAnalysis) -> None:
@@ -407,7 +481,7 @@ def sample_transition(ta: TransitionAnalysis, times: np.ndarray):
             tha, va = gait_angles(ta.source, i, j, a0, TA, times)
             thb, vb = gait_angles(ta.target, i, j, b0, TB, times)
             thb = thb + plan.b_shift[j]
-            if s.kind == "flight":
+            if s.kind != "pause":
                 thf, vf = _flight(ta, plan, j, times)
             else:
                 thf = np.full(S, _angle_a(ta, i, j, s))

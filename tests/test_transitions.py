@@ -89,8 +89,11 @@ transition t on rhex {
     assert ("G402", 7) not in codes
 
 
-def test_no_transition_when_a_leg_can_never_lift(write, gaitc):
-    p = write("r.gait", """robot quad {
+def test_standing_legs_join_the_targets_flights_and_land_into_standing(write, gaitc):
+    """A leg that is always down can lift off at any instant: it joins B's own flight
+    (lifting off its nominal flight before a B touchdown); into standing, a flight lasts
+    the leg's nominal flight in A (docs/language.md §8.1)."""
+    p = write("q.gait", """robot quad {
     leg 1
     leg 2
     leg 3
@@ -100,10 +103,43 @@ def test_no_transition_when_a_leg_can_never_lift(write, gaitc):
 gait stand on quad { period 1 s offset 0 duty 1 }
 gait walk on quad { period 1 s offset 0 0.25 0.5 0.75 duty 0.75 }
 """)
+    res = gaitdsl.check([str(p)])
+    for a, b in (("stand", "walk"), ("walk", "stand")):
+        found = search(res.gaits[a], res.gaits[b])
+        flights = [o for o in found.options if o.kind == "flight"]
+        assert found.ratio == 1 and flights
+        assert all(o.end - o.start == F(1, 4) for o in flights)  # the walk's own flight
+        text = transition_source(found, f"{a}_to_{b}", [str(p)])
+        checked = recheck(text, p.parent / f"{a}_to_{b}.gait")
+        assert not checked.errors and checked.transitions[f"{a}_to_{b}"].ok
     r = gaitc("transition", p, p, "--from", "stand", "--to", "walk", "-o", p.parent / "x.gait")
-    assert r.returncode == 1
-    assert "never lifts off" in r.stderr
-    assert not (p.parent / "x.gait").exists()
+    assert r.returncode == 0, r.stderr
+
+
+def test_a_flight_shorter_than_its_floor_is_refused(write):
+    p = write("q.gait", """robot quad {
+    leg 1
+    leg 2
+    leg 3
+    leg 4
+    valid when stance >= 3
+}
+gait stand on quad { period 1 s offset 0 duty 1 }
+gait walk on quad { period 1 s offset 0 0.25 0.5 0.75 duty 0.75 }
+transition t on quad {
+    from stand at 0
+    to walk at 0
+    target period 1 s
+    leg 1 pause 0 s -> 0 s
+    leg 2 flight 0.24 s -> 0.25 s
+    leg 3 pause 0 s -> 0 s
+    leg 4 pause 0 s -> 0 s
+    end 0.25 s
+}
+""")
+    res = gaitdsl.check([str(p)])
+    assert [(d.code, d.span.line) for d in res.errors] == [("G414", 15)]
+    assert "floor 0.25 s" in res.errors[0].message
 
 
 def test_a_dynamic_target_is_reached_under_its_own_rule_and_the_robots_rule_explains_why_not(write, gaitc):

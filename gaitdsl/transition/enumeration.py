@@ -19,21 +19,21 @@ import numpy as np
 from ..rules import AllOf, AnyOf, Compare, Not, Rule
 from ..stance import sweep
 from . import problem as _problem
-from .problem import FORWARD_CHECK_MIN, _E, _P, _R, _S, _Problem
+from .problem import FORWARD_CHECK_MIN, LegOption, _Problem
 
 
-def _ratio_bound(opts: list[list[tuple]]) -> int:
+def _ratio_bound(opts: list[list[LegOption]]) -> int:
     """Upper bound on the min ratio of any combination: the worst leg's best option."""
-    return min(max(o[_R] for o in leg) for leg in opts)
+    return min(max(o.ratio for o in leg) for leg in opts)
 
 
-def _min_window(opts: list[list[tuple]], threshold: int) -> int | None:
+def _min_window(opts: list[list[LegOption]], threshold: int) -> int | None:
     """The shortest duration (max end − min start) of any combination of options whose
     ratios are all ≥ threshold, validity aside: a lower bound on what this shift can give.
     None when some leg has no such option."""
     legs = []
     for leg in opts:
-        kept = sorted((o[_S], o[_E]) for o in leg if o[_R] >= threshold)
+        kept = sorted((o.start, o.end) for o in leg if o.ratio >= threshold)
         if not kept:
             return None
         starts = [s for s, _ in kept]
@@ -56,7 +56,7 @@ def _mask_dtype(n: int):
     return np.uint8 if n <= 8 else np.uint16 if n <= 16 else np.uint32 if n <= 32 else np.uint64
 
 
-def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[tuple]],
+def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[LegOption]],
                     explain: bool = False, window: int | None = None):
     """Best (ratio, -duration, shift, options, start) at this shift, and a near miss.
 
@@ -72,13 +72,13 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
             if w is None or -w <= best[1]:
                 return None, None
             # only combinations at the best ratio and shorter than the best can improve it
-            opts = [[o for o in leg if o[_R] >= ub and o[_E] - o[_S] < -best[1]] for leg in opts]
+            opts = [[o for o in leg if o.ratio >= ub and o.end - o.start < -best[1]] for leg in opts]
         else:
-            opts = [[o for o in leg if o[_R] >= best[0]] for leg in opts]
+            opts = [[o for o in leg if o.ratio >= best[0]] for leg in opts]
         if any(not o for o in opts):
             return None, None
     n = p.n
-    end = max(o[_E] for leg in opts for o in leg)
+    end = max(o.end for leg in opts for o in leg if not o.stand)
     events = set(p.a_events[:bisect.bisect_right(p.a_events, end)])
     events.add(0)
     events.add(end)
@@ -91,8 +91,9 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
             events.add(b)
     for leg in opts:
         for o in leg:
-            events.add(o[_S])
-            events.add(o[_E])
+            if not o.stand:
+                events.add(o.start)
+                events.add(o.end)
     grid = sorted(events)
     E = len(grid) - 1
     index = {t: k for k, t in enumerate(grid)}
@@ -109,19 +110,23 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
     # bits[i]: [options of leg i, E] stance masks of leg i alone (bit i set where it is down)
     bits = []
     for i in range(n):
+        if p.stand[i]:  # held down by both gaits: down throughout
+            down = np.ones((len(opts[i]), E), dtype=bool)
+            bits.append(down.astype(dtype) << dtype(i) if i else down.astype(dtype))
+            continue
         A_ind, B_ind = indicator(p.a_pieces[i]), indicator(b_pieces[i])
-        k1 = np.array([index[o[_S]] for o in opts[i]])[:, None]
-        k2 = np.array([index[o[_E]] for o in opts[i]])[:, None]
-        pause = np.array([o[_P] for o in opts[i]])[:, None]
+        k1 = np.array([index[o.start] for o in opts[i]])[:, None]
+        k2 = np.array([index[o.end] for o in opts[i]])[:, None]
+        pause = np.array([o.pause for o in opts[i]])[:, None]
         down = np.where(cols < k1, A_ind, np.where(cols < k2, pause, B_ind))
         bits.append(down.astype(dtype) << dtype(i) if i else down.astype(dtype))
     full = (1 << n) - 1
 
-    rank = {r: k for k, r in enumerate(sorted({o[_R] for leg in opts for o in leg}))}
-    leg_ranks = [np.array([rank[o[_R]] for o in leg]) for leg in opts]
+    rank = {r: k for k, r in enumerate(sorted({o.ratio for leg in opts for o in leg}))}
+    leg_ranks = [np.array([rank[o.ratio] for o in leg]) for leg in opts]
 
-    starts = [np.array([o[_S] for o in leg], dtype=object) for leg in opts]
-    ends = [np.array([o[_E] for o in leg], dtype=object) for leg in opts]
+    starts = [np.array([o.start for o in leg], dtype=object) for leg in opts]
+    ends = [np.array([o.end for o in leg], dtype=object) for leg in opts]
     small = end < 2 ** 62  # ticks fit int64, so durations can prune the enumeration
     if small:
         starts = [s.astype(np.int64) for s in starts]
@@ -141,7 +146,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
             if p.monotone and len(idx) > 1:
                 seen, keep = set(), []
                 for k in idx.tolist():  # per liftoff, the earliest qualifying touchdown dominates
-                    key = (opts[i][k][_P], opts[i][k][_S])
+                    key = (opts[i][k].pause, opts[i][k].start)
                     if key not in seen:
                         seen.add(key)
                         keep.append(k)
@@ -204,7 +209,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
                 return None
         return choice
 
-    ratios = sorted({o[_R] for leg in opts for o in leg if o[_R] <= ub}, reverse=True)
+    ratios = sorted({o.ratio for leg in opts for o in leg if o.ratio <= ub}, reverse=True)
     if best is not None and not explain:
         ratios = [r for r in ratios if r >= best[0]]
     if not ratios:
@@ -250,7 +255,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
         cols_rank.append(leg_ranks[i][col])
         cols_start.append(starts[i][col])
         cols_end.append(ends[i][col])
-        cols_pause.append(np.array([o[_P] for o in opts[i]])[col])
+        cols_pause.append(np.array([o.pause for o in opts[i]])[col])
     min_rank = np.min(np.stack(cols_rank), axis=0)
     start = np.min(np.stack(cols_start), axis=0)
     duration = np.max(np.stack(cols_end), axis=0) - start
@@ -263,9 +268,9 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
     else:
         row = min(cand, key=lambda r: (duration[r], pauses[r], r))
     sel = [opts[i][int(k)] for i, k in enumerate(choices[row])]
-    ratio = min(o[_R] for o in sel)
-    first = min(o[_S] for o in sel)
-    return (ratio, -(max(o[_E] for o in sel) - first), shift, sel, first), None
+    ratio = min(o.ratio for o in sel)
+    first = min(o.start for o in sel)
+    return (ratio, -(max(o.end for o in sel) - first), shift, sel, first), None
 
 
 def _valid_rows(p: _Problem, masks: np.ndarray) -> np.ndarray:
@@ -320,22 +325,27 @@ def _rule_array(rule: Rule, masks: np.ndarray) -> np.ndarray | None:
 
 
 def _order_ok(p: _Problem, opts, choice: np.ndarray) -> np.ndarray:
-    starts = np.stack([np.array([float(o[_S]) for o in opts[i]])[choice[:, i]] for i in range(p.n)], axis=1)
+    starts = np.stack([np.array([float(o.start) for o in opts[i]])[choice[:, i]] for i in range(p.n)], axis=1)
+    stand = np.array(p.stand)[None, :]  # legs both gaits hold down switch at no particular instant
+    late, early = np.where(stand, -np.inf, starts), np.where(stand, np.inf, starts)
     ok = np.ones(len(choice), dtype=bool)
     for g1, g2 in zip(p.order, p.order[1:]):
-        ok &= starts[:, g1].max(axis=1) <= starts[:, g2].min(axis=1)
+        ok &= late[:, g1].max(axis=1) <= early[:, g2].min(axis=1)
     return ok
 
 
 def _near_miss(p: _Problem, opts, b_pieces, end):
     """The least-bad combination at this shift (each leg's shortest option), described."""
-    sel = [min(leg, key=lambda o: (o[_E] - o[_S], o[_S])) for leg in opts]
+    sel = [min(leg, key=lambda o: (o.end - o.start, o.start)) for leg in opts]
     pieces = []
     for i, o in enumerate(sel):
-        pc = [(a, min(b, o[_S])) for a, b in p.a_pieces[i] if a < o[_S]]
-        if o[_P]:
-            pc.append((o[_S], o[_E]))
-        pc += [(max(a, o[_E]), b) for a, b in b_pieces[i] if b > o[_E]]
+        if o.stand:
+            pieces.append([(0, end)])
+            continue
+        pc = [(a, min(b, o.start)) for a, b in p.a_pieces[i] if a < o.start]
+        if o.pause:
+            pc.append((o.start, o.end))
+        pc += [(max(a, o.end), b) for a, b in b_pieces[i] if b > o.end]
         pieces.append(sorted(pc))
     ivs = sweep(pieces, 0, end)
     bad = [iv for iv in ivs if not p.valid(iv.mask)]

@@ -10,6 +10,7 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 from fractions import Fraction
 
 import numpy as np
@@ -164,8 +165,53 @@ def _held_phase(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str
     return Fraction(u_star).limit_denominator(10**7)
 
 
+STAND = 2 ** 61  # the start (and minus the end) of a leg that both gaits hold down: it is free in time
+
+
+class LegOption(NamedTuple):
+    """One way for one leg to switch, while searching: integer ticks with A at phase 0 at
+    t = 0, the ratio as an integer over `Problem.L`. `pause`: down from start to end;
+    `lift`: joins a flight B never lands. A leg both gaits hold down has start = STAND and
+    end = -STAND (down throughout, placed at the transition's start afterwards)."""
+
+    start: int
+    end: int
+    ratio: int
+    pause: bool
+    lift: bool = False
+
+    @property
+    def stand(self) -> bool:
+        return self.start > self.end
+
+
+def _constant_stance(a: GaitAnalysis, leg: int) -> bool:
+    """Do all of the leg's joints hold one angle over the whole stance of gait a?"""
+    if not a.curves:
+        return True
+    delta = float(a.gait.duties[leg])
+    u = np.linspace(0.0, delta, 257) if delta < 1 else np.linspace(0.0, 1.0, 257)
+    for curve in a.curves[leg]:
+        th, _ = curve.evaluate(u)
+        if float(np.ptp(th)) > 1e-9:
+            return False
+    return True
+
+
+def _stance_angles(a: GaitAnalysis, leg: int) -> list[float]:
+    return [float(c.evaluate(np.array([0.0]))[0][0]) for c in a.curves[leg]] if a.curves else []
+
+
 class _Problem:
-    """Everything about (A, B) that does not depend on the shift, in integer ticks of 1/Q s."""
+    """Everything about (A, B) that does not depend on the shift, in integer ticks of 1/Q s.
+
+    Per leg (docs/language.md §8.1), with F_A, F_B the nominal flights and S the speed
+    minimum: `lift_mode` is "fixed" (A's liftoffs; a leg A never lands leaves at the start
+    of its A cycle), "join" (a leg A always holds down lifts off exactly `floor` before a B
+    touchdown, joining B's own flight) or "none" (both gaits hold it down); `land_mode` is
+    "touchdown" (B's touchdowns), "free" (a leg B always holds down lands `floor` after its
+    liftoff) or "lift" (a leg B never lands joins B's flight at the start of its B cycle).
+    """
 
     def __init__(self, aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction, max_cycles: int,
                  allow_pause: bool, order: list[list[int]] | None, rule: Rule):
@@ -176,8 +222,9 @@ class _Problem:
         self.TA, self.TB = TA, TB = A.period, TB
         self.K = K = max_cycles
         joints = self.robot.joints
-        self.allow_pause = (allow_pause and self.robot.stance_pause_allowed and bool(joints)
-                            and bool(aA.curves) and bool(aB.curves))
+        self.jointless = not joints
+        have_curves = bool(aA.curves) and bool(aB.curves)
+        self.allow_pause = (allow_pause and self.robot.stance_pause_allowed and (self.jointless or have_curves))
         self.order = order
         self.rule = rule
         self.monotone = is_monotone(rule)
@@ -185,13 +232,46 @@ class _Problem:
         self.valid_cache: dict[int, bool] = {}
         self.lut = (np.array([self.ev.holds(m) for m in range(1 << n)], dtype=bool)
                     if n <= LUT_LEGS else None)
+        dA, dB = A.duties, B.duties
         lift_phase = [(o + d) % 1 for o, d in zip(A.offsets, A.duties)]
+        # how each leg leaves A and enters B (§8.1)
+        self.lift_mode, self.land_mode = [], []
+        self.stand = [False] * n
+        self.blocked: list[str | None] = [None] * n
+        for i in range(n):
+            const_a = self.jointless or (have_curves and _constant_stance(aA, i))
+            const_b = self.jointless or (have_curves and _constant_stance(aB, i))
+            if dA[i] == 1 and dB[i] == 1:
+                self.lift_mode.append("none")
+                self.land_mode.append("none")
+                same = self.jointless or (const_a and const_b and all(
+                    abs(_wrap(x - y, j.kind == "rotary")) <= 1e-9
+                    for x, y, j in zip(_stance_angles(aA, i), _stance_angles(aB, i), joints)))
+                self.stand[i] = same
+                if not same:
+                    self.blocked[i] = (f"leg {self.robot.legs[i].id} is down throughout both {A.name!r} and "
+                                       f"{B.name!r} but at different joint angles, and a standing leg has no "
+                                       "flight of its own to move between them")
+                continue
+            self.lift_mode.append("join" if dA[i] == 1 and const_a else "fixed")
+            self.land_mode.append("lift" if dB[i] == 0 else "free" if dB[i] == 1 and const_b else "touchdown")
         # pauses: hold A's angle at a liftoff or a touchdown until B's stance reaches it
+        # (zero-length ones are instant switches, allowed on every robot); a leg A holds
+        # down at one constant angle can switch in stance wherever B's stance reaches it
         self.pause_u: list[list[tuple[Fraction, Fraction]]] = [[] for _ in range(n)]  # (A phase of start, B u*)
-        if self.allow_pause:
+        self.stay_u: list[list[Fraction]] = [[] for _ in range(n)]  # B u* for a leg A holds at one angle
+        if joints and have_curves:
             kinds = [j.kind for j in joints]
             for i in range(n):
-                for start_phase in (lift_phase[i],):
+                if self.stand[i] or dA[i] == 0 or dB[i] == 0:
+                    continue
+                if dA[i] == 1 and self.lift_mode[i] == "join":
+                    u_star = _held_phase(aB, i, _stance_angles(aA, i), kinds)
+                    if u_star is not None:
+                        self.stay_u[i].append(u_star)
+                    continue
+                phases = [lift_phase[i]] if dA[i] == 1 else [lift_phase[i], A.offsets[i] % 1]
+                for start_phase in phases:
                     t = np.array([float(start_phase * TA)])
                     angles = [gait_angles(aA, i, j, Fraction(0), TA, t)[0][0] for j in range(len(joints))]
                     u_star = _held_phase(aB, i, angles, kinds)
@@ -205,15 +285,28 @@ class _Problem:
                 dens.append(x.denominator)
             for _, u in self.pause_u[i]:
                 dens.append((u * TB).denominator)
+            for u in self.stay_u[i]:
+                dens.append((u * TB).denominator)
         Q = 1
         for d in dens:
             Q = _lcm(Q, d)
         self.Q = Q
         tick = lambda x: int(x * Q)  # exact: Q clears every denominator above
         self.tA, self.tB = tick(TA), tick(TB)
+        self.window = K * self.tA  # switches start in [0, window)
         self.horizon = tick((K + 2) * TA) + 2 * self.tB
         self.min_flight = [math.ceil(x * Q) for x in _min_flight_times(aA, aB, TB)]
-        self.nominal_b = [tick((1 - d) * TB) for d in B.duties]
+        # nominal flights in B, for the ratio: none for a leg B always or never holds down
+        self.nominal_b = [tick((1 - d) * TB) if 0 < d < 1 else 0 for d in dB]
+        nominal_a = [tick((1 - d) * TA) if 0 < d < 1 else 0 for d in dA]
+        self.floor = []
+        for i in range(n):
+            f = max(self.min_flight[i], 1)
+            if self.land_mode[i] in ("free", "lift") or dB[i] == 1:
+                f = max(f, nominal_a[i])
+            if dA[i] == 1:
+                f = max(f, self.nominal_b[i])
+            self.floor.append(f)
         # ratios are integers over L, the lcm of the nominal flights, so comparing them is
         # integer comparison; Fraction(r, L) only in results
         L = 1
@@ -222,7 +315,7 @@ class _Problem:
                 L = _lcm(L, nb)
         self.L = L
         self.ratio_scale = [L // nb if nb > 0 else 0 for nb in self.nominal_b]
-        self.liftoffs = [[] if A.duties[i] >= 1 else [tick((lift_phase[i] + k) * TA) for k in range(K)]
+        self.liftoffs = [[tick((lift_phase[i] + k) * TA) for k in range(K)] if self.lift_mode[i] == "fixed" else []
                          for i in range(n)]
         span_lo, span_hi = -2 * self.tB, self.horizon + 2 * self.tB
         self.a_pieces = [self._pieces(A.offsets[i], A.duties[i], self.tA, 0, self.horizon) for i in range(n)]
@@ -231,7 +324,14 @@ class _Problem:
                          for i in range(n)]
         self.pause_starts = [[(tick(ph * TA) + k * self.tA, tick(u * TB)) for ph, u in self.pause_u[i]
                               for k in range(K)] for i in range(n)]
+        self.stay_ticks = [[tick(u * TB) for u in self.stay_u[i]] for i in range(n)]
         self.a_events = sorted({x for pcs in self.a_pieces for piece in pcs for x in piece})
+        # on a robot without joints a leg may switch in stance wherever both gaits hold it
+        # down; with `stance pause allowed` it may also stay down from an A liftoff to the
+        # next B touchdown
+        self.contact_switch = [self.jointless and not self.stand[i] and dA[i] > 0 and dB[i] > 0 for i in range(n)]
+        self.special = any(self.stand) or any(m != "fixed" for m in self.lift_mode) or any(
+            m not in ("touchdown",) for m in self.land_mode) or any(self.contact_switch) or any(self.stay_u)
 
     def _pieces(self, offset: Fraction, duty: Fraction, period: int, lo: int, hi: int) -> list[tuple[int, int]]:
         if duty <= 0:
@@ -281,7 +381,14 @@ class _Problem:
 
         Only coincidences that can change a stance set count: leg i's A event at t and
         leg j's B event at t (j ≠ i) with leg i possibly still in A (t ≤ its last switch
-        start) and leg j possibly already in B (t ≥ its first switch start)."""
+        start) and leg j possibly already in B (t ≥ its first switch start).
+
+        Legs whose switch instants move with the shift or stay fixed where a normal
+        flight's would move (§8.1: standing legs, free landings, instant switches in
+        stance) add every difference between a fixed instant and a B-relative one, of
+        any legs (and their neighbours one tick away): at those shifts such an instant
+        crosses another, which is where their order, an option's availability or the first
+        start or last end can change."""
         tB, TB, Q, B = self.tB, self.TB, self.Q, self.B
         starts = [self.liftoffs[i] + [t for t, _ in self.pause_starts[i]] for i in range(self.n)]
         first = [min(s) if s else None for s in starts]
@@ -291,6 +398,9 @@ class _Problem:
             td = int((B.offsets[i] % 1) * TB * Q)
             bi = {td, int(((B.offsets[i] + B.duties[i]) % 1) * TB * Q)}
             bi |= {(td + int(u * TB * Q)) % tB for _, u in self.pause_u[i]}  # pause ends
+            bi |= {(td + u) % tB for u in self.stay_ticks[i]}
+            if self.lift_mode[i] == "join":
+                bi.add((td - self.floor[i]) % tB)
             betas.append(sorted(bi))
         a_events = [sorted({x for piece in pcs for x in piece}) for pcs in self.a_pieces]
         cands = set()
@@ -309,39 +419,107 @@ class _Problem:
             td = int((B.offsets[i] % 1) * TB * Q)
             for t1 in self.liftoffs[i]:
                 cands.add((t1 + self.nominal_b[i] - td) % tB)
-                cands.add((t1 + max(self.min_flight[i], 1) - td) % tB)
+                cands.add((t1 + self.floor[i] - td) % tB)
             for t1, u in self.pause_starts[i]:
+                cands.add((t1 - u - td) % tB)
                 cands.add((t1 - u - td + 1) % tB)
+        if self.special:
+            fixed = set(self.a_events)
+            for i in range(self.n):
+                fixed.update(starts[i])
+                if self.land_mode[i] == "free":
+                    fixed.update(t1 + self.floor[i] for t1 in self.liftoffs[i])
+            moving = {b for bs in betas for b in bs}
+            # ±1 tick: stance is half-open, so an instant switch at the end of a stance is
+            # available just before such a crossing and not at it
+            for f in fixed:
+                for m in moving:
+                    d = f - m
+                    cands.update(((d - 1) % tB, d % tB, (d + 1) % tB))
         cands.add(0)  # so that there is a candidate even when no event can ever coincide
         return sorted(cands)
 
 
-# While searching, an option is a tuple (start, end, ratio, pause): times in integer ticks
-# with A at phase 0 at t = 0, the ratio as an integer over `_Problem.L`, pause a bool.
-_S, _E, _R, _P = range(4)
+def _wrap(d: float, rotary: bool) -> float:
+    return (d + math.pi) % (2 * math.pi) - math.pi if rotary else d
 
 
-def _options(p: _Problem, shift: int) -> list[list[tuple]]:
+def _options(p: _Problem, shift: int) -> list[list[LegOption]]:
     """Every leg's options for this shift (flights in order of touchdown, then pauses)."""
     out = []
     L = p.L
+    W = p.window
     for i in range(p.n):
-        opts = []
+        if p.stand[i]:
+            out.append([LegOption(STAND, -STAND, L, True)])
+            continue
+        opts: list[LegOption] = []
         touch = p.b_touch0[i]
-        need = max(p.min_flight[i], 1)
+        floor = p.floor[i]
+        land = p.land_mode[i]
         for t1 in p.liftoffs[i]:
-            k = bisect.bisect_left(touch, t1 + need - shift)
+            if land == "free":
+                opts.append(LegOption(t1, t1 + floor, L, False))
+                continue
+            k = bisect.bisect_left(touch, t1 + floor - shift)
+            if land == "lift":
+                if k < len(touch):
+                    opts.append(LegOption(t1, touch[k] + shift, L, False, True))
+                continue
             while k < len(touch):
                 t2 = touch[k] + shift
                 r = p.ratio(i, t2 - t1)
-                opts.append((t1, t2, r, False))
+                opts.append(LegOption(t1, t2, r, False))
                 if r >= L:
                     break
                 k += 1
+        if p.lift_mode[i] == "join":  # lift off `floor` before a B touchdown (or cycle start)
+            k = bisect.bisect_left(touch, floor - shift)
+            while k < len(touch) and touch[k] + shift - floor < W:
+                t2 = touch[k] + shift
+                opts.append(LegOption(t2 - floor, t2, L, False, land == "lift"))
+                k += 1
         for t1, u in p.pause_starts[i]:
-            k = bisect.bisect_left(touch, t1 - u - shift + 1)  # first B stance with td + u > t1
+            k = bisect.bisect_left(touch, t1 - u - shift)  # first B stance instant td + u >= t1
             if k < len(touch):
-                opts.append((t1, touch[k] + shift + u, L, True))
+                t2 = touch[k] + shift + u
+                if t2 == t1 or p.allow_pause:
+                    opts.append(LegOption(t1, t2, L, True))
+        for u in p.stay_ticks[i]:  # held down at one angle: switch where B's stance reaches it
+            k = bisect.bisect_left(touch, -u - shift)
+            while k < len(touch) and touch[k] + shift + u < W:
+                t = touch[k] + shift + u
+                opts.append(LegOption(t, t, L, True))
+                k += 1
+        if p.contact_switch[i]:
+            opts.extend(_contact_switches(p, i, shift))
         out.append(opts)
     return out
 
+
+def _contact_switches(p: _Problem, i: int, shift: int) -> list[LegOption]:
+    """On a robot without joints: instant switches where both gaits hold leg i down (the
+    later touchdown of an overlap, and A's liftoff while B still holds the leg down) and,
+    with `stance pause allowed`, pauses from an A liftoff to the next B touchdown."""
+    L, W = p.L, p.window
+    b = [(x + shift, y + shift) for x, y in p.b_pieces0[i]]
+    found = set()
+    out = []
+    for a1, a2 in p.a_pieces[i]:
+        if a1 >= W:
+            break
+        real_lift = a2 < p.horizon  # a piece cut at the horizon has no liftoff there
+        for b1, b2 in b:
+            if b2 <= a1 or b1 > a2:
+                continue
+            t = max(a1, b1)
+            if t < b2 and t <= a2 and 0 <= t < W:
+                found.add(t)
+            if real_lift and b1 <= a2 < b2 and a2 < W:
+                found.add(a2)
+        if p.allow_pause and real_lift and a2 < W and not any(b1 <= a2 < b2 for b1, b2 in b):
+            nxt = [b1 for b1, _ in b if b1 > a2]
+            if nxt:
+                out.append(LegOption(a2, min(nxt), L, True))
+    out.extend(LegOption(t, t, L, True) for t in sorted(found))
+    return out

@@ -8,8 +8,7 @@ from ..analysis import GaitAnalysis
 from ..rules import Evaluator, Rule
 from .enumeration import _evaluate_shift, _min_window, _ratio_bound
 from .problem import (DEFAULT_MAX_CYCLES, MAX_MAX_CYCLES, DifferentRobots, Found, GaitBreaksRule, LegCannotSwitch,
-                      NoTransition, Option, _min_flight_times, _options,
-                      _P, _Problem, _R, _S, _E, matched_period)
+                      NoTransition, Option, _min_flight_times, _options, _Problem, matched_period)
 from .simple import simple_found, simple_switches
 
 
@@ -67,9 +66,15 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     TB, matched = matched_period(A, B, aA, aB, speed_match)
     p = _Problem(aA, aB, TB, max_cycles, allow_pause, order, rule)
     for i in range(p.n):
-        if not p.liftoffs[i] and not p.pause_starts[i]:
-            raise LegCannotSwitch(f"leg {A.robot.legs[i].id} never lifts off in {A.name!r} (duty 1) and cannot "
-                                  "pause into the target")
+        if p.blocked[i]:
+            raise LegCannotSwitch(p.blocked[i])
+        if not (p.stand[i] or p.liftoffs[i] or p.lift_mode[i] == "join" or p.pause_starts[i] or p.stay_ticks[i]
+                or p.contact_switch[i]):
+            raise LegCannotSwitch(f"leg {A.robot.legs[i].id} never lifts off in {A.name!r} (duty 1) at an angle "
+                                  f"{B.name!r} can take over from, and cannot pause into it")
+    if all(p.stand):  # nothing moves: an instant switch at t = 0
+        opts = [Option("pause", Fraction(0), Fraction(0), Fraction(1)) for _ in range(p.n)]
+        return Found(A, B, TB, matched, Fraction(0), Fraction(0), opts, Fraction(0), Fraction(1), 0, rule=rule)
     best = None
     near = None
     tried = 0
@@ -97,15 +102,15 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
         raise NoTransition(why, near[1] if near else None)
     ratio, neg_duration, shift, sel, start = best
     Q, L = p.Q, p.L
-    # rebase: the transition starts at the first switch
-    opts = [Option("pause" if o[_P] else "flight", Fraction(o[_S] - start, Q), Fraction(o[_E] - start, Q),
-                   Fraction(o[_R], L)) for o in sel]
+    # rebase: the transition starts at the first switch; legs both gaits hold down switch there
+    opts = [Option("pause", Fraction(0), Fraction(0), Fraction(1)) if o.stand else
+            Option("pause" if o.pause else "lift" if o.lift else "flight", Fraction(o.start - start, Q),
+                   Fraction(o.end - start, Q), Fraction(o.ratio, L)) for o in sel]
     ratio = Fraction(ratio, L)
     source_phase = (Fraction(start, Q) / p.TA) % 1
     target_phase = (Fraction(start - shift, Q) / TB) % 1
     return Found(A, B, TB, matched, source_phase, target_phase, opts, Fraction(-neg_duration, Q), ratio, tried,
                  rule=rule)
-
 
 
 def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True,
