@@ -390,7 +390,10 @@ class _Problem:
         crosses another, which is where their order, an option's availability or the first
         start or last end can change."""
         tB, TB, Q, B = self.tB, self.TB, self.Q, self.B
-        starts = [self.liftoffs[i] + [t for t, _ in self.pause_starts[i]] for i in range(self.n)]
+        # a pause that cannot last (pauses forbidden) exists only at the isolated shifts where
+        # it has zero length, which are candidates of their own (below)
+        starts = [self.liftoffs[i] + ([t for t, _ in self.pause_starts[i]] if self.allow_pause else [])
+                  for i in range(self.n)]
         first = [min(s) if s else None for s in starts]
         last = [max(s) if s else None for s in starts]
         betas = []  # per leg, B's event times within one cycle, in ticks
@@ -421,8 +424,9 @@ class _Problem:
                 cands.add((t1 + self.nominal_b[i] - td) % tB)
                 cands.add((t1 + self.floor[i] - td) % tB)
             for t1, u in self.pause_starts[i]:
-                cands.add((t1 - u - td) % tB)
-                cands.add((t1 - u - td + 1) % tB)
+                cands.add((t1 - u - td) % tB)  # a zero-length pause
+                if self.allow_pause:
+                    cands.add((t1 - u - td + 1) % tB)
         if self.special:
             fixed = set(self.a_events)
             for i in range(self.n):

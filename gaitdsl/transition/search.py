@@ -21,11 +21,15 @@ def _breaks(a: GaitAnalysis, rule: Rule) -> list:
 
 def choose_rule(aA: GaitAnalysis, aB: GaitAnalysis, rule: Rule | None = None) -> Rule:
     """The rule a transition from A to B is checked against (docs/language.md §8.2): the
-    given one; else the gaits' common rule; else B's own when A satisfies it, else A's own
-    when B satisfies it. Raises GaitBreaksRule when a gait breaks the rule it would get."""
+    given one; else the robot's when both gaits keep it; else the gaits' common rule; else
+    B's own when A keeps it, else A's own when B keeps it. Raises GaitBreaksRule when a
+    gait breaks the rule it would get."""
     A, B = aA.gait, aB.gait
     if rule is None:
-        if A.rule == B.rule:
+        robot_rule = A.robot.rule
+        if not _breaks(aA, robot_rule) and not _breaks(aB, robot_rule):
+            rule = robot_rule
+        elif A.rule == B.rule:
             rule = A.rule
         elif not _breaks(aA, B.rule):
             rule = B.rule
