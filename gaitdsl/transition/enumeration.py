@@ -78,7 +78,8 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
         if any(not o for o in opts):
             return None, None
     n = p.n
-    end = max(o.end for leg in opts for o in leg if not o.stand)
+    # at least one tick, so that a transition of instant switches at t = 0 is checked on B's stance after them
+    end = max(max(max(o.start, o.end) for leg in opts for o in leg if not o.stand), 1)
     events = set(p.a_events[:bisect.bisect_right(p.a_events, end)])
     events.add(0)
     events.add(end)
@@ -115,8 +116,8 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
             bits.append(down.astype(dtype) << dtype(i) if i else down.astype(dtype))
             continue
         A_ind, B_ind = indicator(p.a_pieces[i]), indicator(b_pieces[i])
-        k1 = np.array([index[o.start] for o in opts[i]])[:, None]
-        k2 = np.array([index[o.end] for o in opts[i]])[:, None]
+        k1 = np.array([index[min(o.start, o.end)] for o in opts[i]])[:, None]
+        k2 = np.array([index[max(o.start, o.end)] for o in opts[i]])[:, None]
         pause = np.array([o.pause for o in opts[i]])[:, None]
         down = np.where(cols < k1, A_ind, np.where(cols < k2, pause, B_ind))
         bits.append(down.astype(dtype) << dtype(i) if i else down.astype(dtype))
@@ -258,7 +259,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
         cols_pause.append(np.array([o.pause for o in opts[i]])[col])
     min_rank = np.min(np.stack(cols_rank), axis=0)
     start = np.min(np.stack(cols_start), axis=0)
-    duration = np.max(np.stack(cols_end), axis=0) - start
+    duration = np.maximum(np.max(np.stack(cols_end), axis=0) - start, 0)  # instant switches only: 0
     pauses = np.sum(np.stack(cols_pause), axis=0)
     top = min_rank == min_rank.max()
     cand = np.nonzero(top)[0]
@@ -270,11 +271,13 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
     sel = [opts[i][int(k)] for i, k in enumerate(choices[row])]
     ratio = min(o.ratio for o in sel)
     first = min(o.start for o in sel)
-    return (ratio, -(max(o.end for o in sel) - first), shift, sel, first), None
+    return (ratio, -max(max(o.end for o in sel) - first, 0), shift, sel, first), None
 
 
 def _valid_rows(p: _Problem, masks: np.ndarray) -> np.ndarray:
     """Per row of [rows, intervals] stance masks: does the rule hold on every interval?"""
+    if masks.shape[1] == 0:  # an instant switch at t = 0: nothing but the gaits' own configuration
+        return np.ones(len(masks), dtype=bool)
     if p.lut is not None:
         return p.lut[masks].all(axis=1)
     holds = _rule_array(p.rule, masks)  # too many legs for a table: count rules vectorise
@@ -342,10 +345,11 @@ def _near_miss(p: _Problem, opts, b_pieces, end):
         if o.stand:
             pieces.append([(0, end)])
             continue
-        pc = [(a, min(b, o.start)) for a, b in p.a_pieces[i] if a < o.start]
+        t1, t2 = min(o.start, o.end), max(o.start, o.end)
+        pc = [(a, min(b, t1)) for a, b in p.a_pieces[i] if a < t1]
         if o.pause:
-            pc.append((o.start, o.end))
-        pc += [(max(a, o.end), b) for a, b in b_pieces[i] if b > o.end]
+            pc.append((t1, t2))
+        pc += [(max(a, t2), b) for a, b in b_pieces[i] if b > t2]
         pieces.append(sorted(pc))
     ivs = sweep(pieces, 0, end)
     bad = [iv for iv in ivs if not p.valid(iv.mask)]

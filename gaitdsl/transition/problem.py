@@ -182,6 +182,11 @@ class LegOption(NamedTuple):
 
     @property
     def stand(self) -> bool:
+        return self.start == STAND
+
+    @property
+    def flexible(self) -> bool:
+        """An instant switch anywhere in [end, start] (start > end), or a standing leg."""
         return self.start > self.end
 
 
@@ -301,7 +306,10 @@ class _Problem:
         nominal_a = [tick((1 - d) * TA) if 0 < d < 1 else 0 for d in dA]
         self.floor = []
         for i in range(n):
-            f = max(self.min_flight[i], 1)
+            # a leg already up (A never lands it) or lifting into B's flight is never a
+            # jump on a robot without joints: it may take no time
+            free = self.jointless and (dA[i] == 0 or self.land_mode[i] == "lift")
+            f = max(self.min_flight[i], 0 if free else 1)
             if self.land_mode[i] in ("free", "lift") or dB[i] == 1:
                 f = max(f, nominal_a[i])
             if dA[i] == 1:
@@ -502,12 +510,16 @@ def _options(p: _Problem, shift: int) -> list[list[LegOption]]:
 
 
 def _contact_switches(p: _Problem, i: int, shift: int) -> list[LegOption]:
-    """On a robot without joints: instant switches where both gaits hold leg i down (the
-    later touchdown of an overlap, and A's liftoff while B still holds the leg down) and,
-    with `stance pause allowed`, pauses from an A liftoff to the next B touchdown."""
+    """On a robot without joints: instant switches where both gaits hold leg i down and,
+    with `stance pause allowed`, pauses from an A liftoff to the next B touchdown.
+
+    Anywhere in an overlap [lo, hi] of an A stance (closed at its liftoff) and a B stance
+    (open at its liftoff) the leg is down from its A touchdown to its B liftoff, so the
+    instant changes only the duration: the option is flexible, written start = hi,
+    end = lo, so that min(starts) and max(ends) give the span when it is placed as well
+    as it can be (`search` places it at max(lo, the transition's start))."""
     L, W = p.L, p.window
     b = [(x + shift, y + shift) for x, y in p.b_pieces0[i]]
-    found = set()
     out = []
     for a1, a2 in p.a_pieces[i]:
         if a1 >= W:
@@ -516,14 +528,12 @@ def _contact_switches(p: _Problem, i: int, shift: int) -> list[LegOption]:
         for b1, b2 in b:
             if b2 <= a1 or b1 > a2:
                 continue
-            t = max(a1, b1)
-            if t < b2 and t <= a2 and 0 <= t < W:
-                found.add(t)
-            if real_lift and b1 <= a2 < b2 and a2 < W:
-                found.add(a2)
+            lo = max(a1, b1, 0)
+            hi = min(a2 if real_lift else a2 - 1, b2 - 1, W - 1)
+            if lo <= hi:
+                out.append(LegOption(hi, lo, L, True))
         if p.allow_pause and real_lift and a2 < W and not any(b1 <= a2 < b2 for b1, b2 in b):
             nxt = [b1 for b1, _ in b if b1 > a2]
             if nxt:
                 out.append(LegOption(a2, min(nxt), L, True))
-    out.extend(LegOption(t, t, L, True) for t in sorted(found))
     return out

@@ -107,9 +107,16 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     ratio, neg_duration, shift, sel, start = best
     Q, L = p.Q, p.L
     # rebase: the transition starts at the first switch; legs both gaits hold down switch there
-    opts = [Option("pause", Fraction(0), Fraction(0), Fraction(1)) if o.stand else
-            Option("pause" if o.pause else "lift" if o.lift else "flight", Fraction(o.start - start, Q),
-                   Fraction(o.end - start, Q), Fraction(o.ratio, L)) for o in sel]
+    opts = []
+    for o in sel:
+        if o.stand:
+            opts.append(Option("pause", Fraction(0), Fraction(0), Fraction(1)))
+        elif o.flexible:  # an instant switch anywhere in [end, start]: as early as the span allows
+            t = Fraction(max(o.end, start) - start, Q)
+            opts.append(Option("pause", t, t, Fraction(1)))
+        else:
+            opts.append(Option("pause" if o.pause else "lift" if o.lift else "flight", Fraction(o.start - start, Q),
+                               Fraction(o.end - start, Q), Fraction(o.ratio, L)))
     ratio = Fraction(ratio, L)
     source_phase = (Fraction(start, Q) / p.TA) % 1
     target_phase = (Fraction(start - shift, Q) / TB) % 1
