@@ -318,9 +318,11 @@ def _no_shift_beats_the_candidates(aA, aB, max_cycles, rng, extra=300):
     p = T._Problem(aA, aB, TB, max_cycles, True, None, aA.gait.robot.rule)
     cands = p.shifts()
     others = {int(x) for x in rng.integers(0, p.tB, extra)} | {(c + d) % p.tB for c in cands for d in (-1, 1)}
-    best = None if found is None else (found.ratio * p.L, -found.duration * p.Q)
+    best = None if found is None else (int(found.ratio * p.L), int(-found.duration * p.Q))
     for s in sorted(others):
-        res, _ = E._evaluate_shift(p, s, None, T._options(p, s))
+        # with the search's best as the bar, the evaluation returns only what could beat it
+        # (its bounds are exact), which is far faster than each shift's full optimum
+        res, _ = E._evaluate_shift(p, s, best, T._options(p, s))
         if res is not None:
             assert best is not None and (res[0], res[1]) <= best, (s, res[:2], best)
 
@@ -413,13 +415,13 @@ gait trot on quad { period 1 s offset 0 0.5 0.5 0 duty 0.5 valid when always }
         r = gaitc("transition", "--all", lib, "-o", out, "--jobs", jobs)
         assert r.returncode == 0, r.stderr
         files = sorted(p.name for p in out.iterdir())
-        # 5 non-dynamic gaits: 20 ordered pairs (trot, `valid when always`, is skipped); none
-        # out of the stand (no leg lifts off, and this robot cannot pause); nothing staged is left
+        # 5 non-dynamic gaits: 20 ordered pairs (trot, `valid when always`, is skipped), all
+        # found: out of the stand too (its legs join the target's flights, or stay down until
+        # the target's stance takes them over); nothing staged is left
         summary = (out / "SUMMARY.md").read_text()
         rows = [line.split(" | ") for line in summary.splitlines() if line.startswith("| ") and "---" not in line][1:]
         assert len(rows) == 20
-        none = [r for r in rows if r[2] == "—"]
-        assert [r[0] for r in none] == ["| stand"] * 4 and all("never lifts off" in r[4] for r in none)
+        assert [r for r in rows if r[2] == "—"] == []
         written = sorted(f"{r[0][2:]}_to_{r[1]}.gait" for r in rows if r[2] != "—")
         assert files == sorted(written + ["SUMMARY.md"]), files
         outs.append({name: (out / name).read_bytes() for name in files})

@@ -133,14 +133,23 @@ def _lcm(a: int, b: int) -> int:
     return a * b // math.gcd(a, b)
 
 
+_STANCE_SAMPLES: dict[int, tuple] = {}  # id(curve) -> (curve, duty, u, θ(u)): B's stance, sampled once
+
+
 def _held_phase(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str]) -> Fraction | None:
     """Local phase u in B's stance [0, δ) where every joint holds `angles` (mod 2π for rotary)."""
     B = aB.gait
     delta = float(B.duties[leg])
     if delta <= 0 or not aB.curves:
         return None
-    u = np.linspace(0.0, delta, 2049)[:-1]
-    th, _ = aB.curves[leg][0].evaluate(u)
+    curve = aB.curves[leg][0]
+    hit = _STANCE_SAMPLES.get(id(curve))
+    if hit is None or hit[0] is not curve or hit[1] != delta:  # (the curve itself guards against a reused id)
+        u = np.linspace(0.0, delta, 2049)[:-1]
+        hit = _STANCE_SAMPLES[id(curve)] = (curve, delta, u, curve.evaluate(u)[0])
+        if len(_STANCE_SAMPLES) > 4096:
+            _STANCE_SAMPLES.pop(next(iter(_STANCE_SAMPLES)))
+    _, _, u, th = hit
     target = angles[0]
     if kinds[0] == "rotary":
         diff = np.mod(th - target + math.pi, 2 * math.pi) - math.pi
@@ -244,8 +253,9 @@ class _Problem:
         self.stand = [False] * n
         self.blocked: list[str | None] = [None] * n
         for i in range(n):
-            const_a = self.jointless or (have_curves and _constant_stance(aA, i))
-            const_b = self.jointless or (have_curves and _constant_stance(aB, i))
+            # (whether a stance holds one angle matters only for a leg held down throughout)
+            const_a = self.jointless or (dA[i] == 1 and have_curves and _constant_stance(aA, i))
+            const_b = self.jointless or (dB[i] == 1 and have_curves and _constant_stance(aB, i))
             if dA[i] == 1 and dB[i] == 1:
                 self.lift_mode.append("none")
                 self.land_mode.append("none")
@@ -408,7 +418,8 @@ class _Problem:
         for i in range(self.n):
             td = int((B.offsets[i] % 1) * TB * Q)
             bi = {td, int(((B.offsets[i] + B.duties[i]) % 1) * TB * Q)}
-            bi |= {(td + int(u * TB * Q)) % tB for _, u in self.pause_u[i]}  # pause ends
+            if self.allow_pause:  # (pauses that cannot last exist only at their own candidates)
+                bi |= {(td + int(u * TB * Q)) % tB for _, u in self.pause_u[i]}  # pause ends
             bi |= {(td + u) % tB for u in self.stay_ticks[i]}
             if self.lift_mode[i] == "join":
                 bi.add((td - self.floor[i]) % tB)
