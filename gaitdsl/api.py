@@ -16,7 +16,9 @@ from .check import Checked, build
 from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, Table, gait_table
 from .errors import Diagnostic, diag
 from .loader import UsageError, load as load_files
+from .model import Robot
 from .report import gait_report
+from .rules import Rule
 
 
 @record
@@ -154,6 +156,81 @@ def compile_paths(paths: list[str], out_dir: str | Path = ".", formats: list[str
 
     write_all(outputs)
     return res, [p for p, _ in outputs]
+
+
+RULE_SOURCE = "--rule"  # the file name that `rule_from_text`'s diagnostics carry by default
+_RULE_PREFIX = "robot r { valid when "  # the text is read as the rule of a synthetic robot
+_RULE_HINT = ("a rule is comparisons such as `stance >= 3`, `stance(left) >= 1` or `margin >= 0.02 m`, "
+              "joined by `and`, `or`, `not` and parentheses, or `always` (docs/language.md §6)")
+
+
+def rule_from_text(text: str, robot: Robot, *, source: str = RULE_SOURCE) -> tuple[Rule | None, list[Diagnostic]]:
+    """Read `text`, a rule written as after `valid when` (docs/language.md §6), against
+    `robot`: its groups, and its legs' positions for `margin`.
+
+    Returns `(rule, diagnostics)`; `rule` is None exactly when a diagnostic is an error.
+    The text is parsed and checked by the language's own grammar and checker, as the
+    `valid when` of a synthetic robot declaration, and every diagnostic is located in the
+    text itself: its span's file is `source`, and line 1, column 1 is the text's first
+    character, so `format_text(d, {source: text})` puts the caret under the rule."""
+    from .check import Builder
+    from .errors import GaitError, Span
+    from .loader import Program
+    from .parse import parse_text
+
+    lines = text.split("\n")
+    end = (len(lines), len(lines[-1]) + 1)  # just past the end of the text
+    note = f"the rule is read against robot {robot.name!r} ({robot.source})"
+
+    def in_text(line: int, column: int) -> tuple[int, int]:
+        """A position in the synthetic source, as a position in `text`."""
+        return line, column - len(_RULE_PREFIX) if line == 1 else column
+
+    def located(d: Diagnostic, message: str | None = None, hint: str | None = None) -> Diagnostic:
+        s = d.span
+        if s is None:
+            span = Span(source, 1, 1, 1, 1)
+        else:  # clamped to the text: the synthetic `}` after it is its end
+            (l1, c1), (l2, c2) = (min(end, max((1, 1), in_text(s.line, s.column))),
+                                  min(end, in_text(s.end_line, s.end_column)))
+            if (l2, c2) <= (l1, c1):
+                l2, c2 = l1, c1 + 1
+            span = Span(source, l1, c1, l2, c2)
+        return diag(d.code, message or d.message, span, hint or d.hint, (*d.notes, note))
+
+    if not text.strip():
+        return None, [located(diag("G102", "the rule is empty", None, _RULE_HINT))]
+    for i, ch in enumerate(text):  # a brace would end the synthetic declaration early
+        if ch in "{}":
+            line = text.count("\n", 0, i) + 1
+            column = i - (text.rfind("\n", 0, i) + 1) + 1
+            return None, [diag("G101", f"unexpected character {ch!r} in a rule",
+                               Span(source, line, column, line, column + 1), _RULE_HINT, (note,))]
+    try:
+        module = parse_text(_RULE_PREFIX + text + "\n}\n", source)
+    except GaitError as e:
+        out = []
+        for d in e.diagnostics:
+            closing = "unexpected `}`"
+            if d.span is not None and in_text(d.span.line, d.span.column) >= end and d.message.startswith(closing):
+                # the synthetic `}` after the text: the rule stopped before it was complete
+                out.append(located(d, "the rule ends too early" + d.message[len(closing):]))
+            elif text.split()[0] == "valid":  # `--rule "valid when …"`: `valid` cannot start a rule
+                out.append(located(d, hint="give the rule alone, without `valid when`"))
+            else:
+                out.append(located(d))
+        return None, out
+    items = module.decls[0].items
+    if len(items) > 1:  # `stance >= 3 leg 7`: more robot items after the rule
+        return None, [located(diag("G102", "unexpected words after the rule", items[1].span,
+                                   "give one rule; join several with `and` or `or`"))]
+    b = Builder(Program())
+    missing_at = [leg.id for leg in robot.legs if leg.position is None]
+    rule = b.rule(items[0].rule, dict(robot.groups), missing_at, len(robot.legs))
+    ds = [located(d) for d in b.col.items]
+    if rule is None or any(d.severity == "error" for d in ds):
+        return None, ds
+    return rule, ds
 
 
 _FROM_EMIT = ("EXTENSIONS", "FORMATS", "emit", "write_all")  # once imported here eagerly

@@ -50,6 +50,19 @@ def _document(reports: list[dict], diagnostics) -> str:
                       indent=2, ensure_ascii=False)
 
 
+def check_out_folder(folder: Path, flag: str, what: str | None = None) -> None:
+    """An output folder must be a folder, or not exist yet below a folder (it is created):
+    a regular file in its place is the user's mistake (exit 2), found before any work."""
+    shown = what or str(folder)
+    for p in (folder, *folder.parents):
+        if p.is_dir():
+            return
+        if p.exists() or p.is_symlink():
+            if p == folder and what is None:
+                raise UsageError(f"{flag} {shown}: is a file, not a folder; give a folder (it is created if missing)")
+            raise UsageError(f"{flag} {shown}: {p} is a file, not a folder")
+
+
 def _guard(fn):
     """Run a command body: usage errors exit 2, internal errors exit 3 without a traceback."""
     try:
@@ -154,12 +167,16 @@ def compile_cmd(
         from ..api import blocking_errors, check, compile_outputs
         from ..emit import write_all
 
+        check_out_folder(out, "-o")
         res = check(paths)
         outputs = compile_outputs(res, out, [f.value for f in formats], samples, allow_invalid)
         _emit_diagnostics(res, Fmt.text)
         if blocking_errors(res, allow_invalid):
             typer.echo("gaitc: nothing written", err=True)
             return 1
+        folders = [p for p, _ in outputs if p.is_dir()]
+        if folders:
+            raise UsageError(f"cannot write {folders[0]}: a folder of that name is in the way (nothing written)")
         write_all(outputs)
         for p, _ in outputs:
             typer.echo(f"wrote {p}")
@@ -174,18 +191,33 @@ def transition_cmd(
     b: Optional[str] = typer.Argument(None, help="File with the target gait."),
     from_: Optional[str] = typer.Option(None, "--from", help="Source gait name (when A has several)."),
     to: Optional[str] = typer.Option(None, "--to", help="Target gait name (when B has several)."),
-    out: Optional[Path] = typer.Option(None, "-o", "--out", help="Output .gait file (or folder with --all)."),
-    format: Fmt = typer.Option(Fmt.text, "--format", help="text or json."),
-    all_: Optional[str] = typer.Option(None, "--all", help="Every ordered pair of gaits in this folder."),
+    out: Optional[Path] = typer.Option(None, "-o", "--out", help="Output .gait file (default FROM_to_TO.gait), "
+                                       "or with --all the output folder (default: the current one)."),
+    format: Fmt = typer.Option(Fmt.text, "--format", help="text or json (not with --all)."),
+    all_: Optional[str] = typer.Option(None, "--all", help="Every ordered pair of gaits on the same robot in this "
+                                       "folder, and OUT/SUMMARY.md. A gait that is not valid is reported and its "
+                                       "pairs skipped (exit 1 at the end); a folder that does not load stops the run."),
     no_speed_match: bool = typer.Option(False, "--no-speed-match", help="Run B at its own period."),
-    max_cycles: int = typer.Option(3, "--max-cycles", help="Cycles of each gait considered for switches."),
+    max_cycles: int = typer.Option(3, "--max-cycles", help="Cycles of each gait in which legs may switch: "
+                                   "1 to 8; outside that range, a usage error (exit 2)."),
     order: Optional[str] = typer.Option(None, "--order", help="Switching order constraint, e.g. '1 4, 2 5, 3 6'."),
-    include_dynamic: bool = typer.Option(False, "--include-dynamic", help="With --all: include `valid when always` gaits."),
+    rule: Optional[str] = typer.Option(None, "--rule", help="Check the transition against this rule instead of "
+                                       "the default one (docs/language.md 8.2): a rule as written after `valid "
+                                       "when`, e.g. 'stance >= 2 and stance(left) >= 1', read against the source "
+                                       "gait's robot (its groups; margin needs leg positions), and written as the "
+                                       "file's `valid when`. With --all, read against each robot. A bad rule is "
+                                       "a located diagnostic (--rule:LINE:COL), exit 1."),
+    include_dynamic: bool = typer.Option(False, "--include-dynamic", help="With --all: include `valid when always` "
+                                         "gaits. Left out by default, and the run says so; exit 1 when that "
+                                         "leaves no pair."),
     jobs: int = typer.Option(0, "--jobs", help="With --all: worker processes (0 = one per core)."),
     name: Optional[str] = typer.Option(None, "--name", help="Name of the transition (default FROM_to_TO)."),
     no_pause: bool = typer.Option(False, "--no-pause", help="Use retimed flights only, even where pauses are allowed."),
 ) -> None:
-    """Generate a verified transition from gait A to gait B (paper section IV-B)."""
+    """Generate a verified transition from gait A to gait B (paper section IV-B).
+
+    Exit status: 0 written; 1 a source error, an invalid gait, a bad --rule, gaits on different robots (G408) or no transition (G412, with a hint for the case); 2 bad usage.
+    """  # the exit-status paragraph is one line: the help reflows it
 
     def body() -> int:
         from .transition import run_transition_cli
@@ -193,7 +225,7 @@ def transition_cmd(
         return run_transition_cli(a=a, b=b, from_=from_, to=to, out=out, fmt=format.value, all_dir=all_,
                                   speed_match=not no_speed_match, max_cycles=max_cycles, order=order,
                                   include_dynamic=include_dynamic, jobs=jobs, name=name,
-                                  allow_pause=not no_pause)
+                                  allow_pause=not no_pause, rule=rule)
 
     _guard(body)
 
