@@ -128,7 +128,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
 
     starts = [np.array([o.start for o in leg], dtype=object) for leg in opts]
     ends = [np.array([o.end for o in leg], dtype=object) for leg in opts]
-    small = end < 2 ** 62  # ticks fit int64, so durations can prune the enumeration
+    small = end < 2 ** 62 and p.big < 2 ** 62  # ticks fit int64, so durations can prune the enumeration
     if small:
         starts = [s.astype(np.int64) for s in starts]
         ends = [e.astype(np.int64) for e in ends]

@@ -155,7 +155,7 @@ def _held_phase(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str
         diff = np.mod(th - target + math.pi, 2 * math.pi) - math.pi
     else:
         diff = th - target
-    hits = np.nonzero(diff == 0)[0]
+    hits = np.nonzero(np.abs(diff) <= 1e-12)[0]  # (a held angle equal to B's up to rounding)
     if len(hits):
         u_star = float(u[hits[0]])
     else:
@@ -174,24 +174,20 @@ def _held_phase(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str
     return Fraction(u_star).limit_denominator(10**7)
 
 
-STAND = 2 ** 61  # the start (and minus the end) of a leg that both gaits hold down: it is free in time
-
-
 class LegOption(NamedTuple):
     """One way for one leg to switch, while searching: integer ticks with A at phase 0 at
     t = 0, the ratio as an integer over `Problem.L`. `pause`: down from start to end;
-    `lift`: joins a flight B never lands. A leg both gaits hold down has start = STAND and
-    end = -STAND (down throughout, placed at the transition's start afterwards)."""
+    `lift`: joins a flight B never lands. start > end is an instant switch anywhere in
+    [end, start] (`_contact_switches`). A leg both gaits hold down (`stand`) has start =
+    `Problem.big` and end = -big, beyond every instant of the problem, so min(starts) and
+    max(ends) skip it; it is down throughout and placed at the transition's start afterwards."""
 
     start: int
     end: int
     ratio: int
     pause: bool
     lift: bool = False
-
-    @property
-    def stand(self) -> bool:
-        return self.start == STAND
+    stand: bool = False
 
     @property
     def flexible(self) -> bool:
@@ -310,6 +306,7 @@ class _Problem:
         self.tA, self.tB = tick(TA), tick(TB)
         self.window = K * self.tA  # switches start in [0, window)
         self.horizon = tick((K + 2) * TA) + 2 * self.tB
+        self.big = 4 * (self.horizon + 3 * self.tB + self.window) + 4  # beyond every instant (LegOption.stand)
         self.min_flight = [math.ceil(x * Q) for x in _min_flight_times(aA, aB, TB)]
         # nominal flights in B, for the ratio: none for a leg B always or never holds down
         self.nominal_b = [tick((1 - d) * TB) if 0 < d < 1 else 0 for d in dB]
@@ -474,7 +471,7 @@ def _options(p: _Problem, shift: int) -> list[list[LegOption]]:
     W = p.window
     for i in range(p.n):
         if p.stand[i]:
-            out.append([LegOption(STAND, -STAND, L, True)])
+            out.append([LegOption(p.big, -p.big, L, True, False, True)])
             continue
         opts: list[LegOption] = []
         touch = p.b_touch0[i]
