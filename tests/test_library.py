@@ -83,7 +83,9 @@ def test_fig9_tripod_to_high_duty_pentapod_is_valid():
     ta = res.transitions["tripod_up_to_pentapod_high_duty"]
     assert ta.ok and ta.stance.valid
     assert ta.stance.min_count >= 3
-    assert all(s.kind == "flight" for s in ta.switches)  # RiSE forbids stance pauses
+    # RiSE forbids stance pauses: flights, and at most instant switches in stance (zero length)
+    assert all(s.kind == "flight" or s.end == s.start for s in ta.switches)
+    assert sum(s.kind == "flight" for s in ta.switches) >= 5
 
 
 def test_gaits_readme_lists_every_gait(gaits_only):
