@@ -79,7 +79,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
             return None, None
     n = p.n
     # at least one tick, so that a transition of instant switches at t = 0 is checked on B's stance after them
-    end = max(max(max(o.start, o.end) for leg in opts for o in leg if not o.stand), 1)
+    end = max(max((o.start if o.start > o.end else o.end) for leg in opts for o in leg if not o.stand), 1)
     events = set(p.a_events[:bisect.bisect_right(p.a_events, end)])
     events.add(0)
     events.add(end)
@@ -116,8 +116,9 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
             bits.append(down.astype(dtype) << dtype(i) if i else down.astype(dtype))
             continue
         A_ind, B_ind = indicator(p.a_pieces[i]), indicator(b_pieces[i])
-        k1 = np.array([index[min(o.start, o.end)] for o in opts[i]])[:, None]
-        k2 = np.array([index[max(o.start, o.end)] for o in opts[i]])[:, None]
+        # (a flexible instant switch, start > end, is down over [end, start] whenever it happens)
+        k1 = np.array([index[o.start if o.start <= o.end else o.end] for o in opts[i]])[:, None]
+        k2 = np.array([index[o.end if o.start <= o.end else o.start] for o in opts[i]])[:, None]
         pause = np.array([o.pause for o in opts[i]])[:, None]
         down = np.where(cols < k1, A_ind, np.where(cols < k2, pause, B_ind))
         bits.append(down.astype(dtype) << dtype(i) if i else down.astype(dtype))

@@ -18,7 +18,7 @@ import numpy as np
 from ..analysis import GaitAnalysis
 from ..model import Gait, Robot
 from ..rules import AllOf, AnyOf, Compare, Evaluator, Not, Rule
-from ..timeline import FlightProfile, gait_angles
+from ..timeline import FlightProfile
 
 DEFAULT_MAX_CYCLES = 3
 MAX_MAX_CYCLES = 8
@@ -281,10 +281,12 @@ class _Problem:
                     if u_star is not None:
                         self.stay_u[i].append(u_star)
                     continue
-                phases = [lift_phase[i]] if dA[i] == 1 else [lift_phase[i], A.offsets[i] % 1]
-                for start_phase in phases:
-                    t = np.array([float(start_phase * TA)])
-                    angles = [gait_angles(aA, i, j, Fraction(0), TA, t)[0][0] for j in range(len(joints))]
+                # the held angles, in A's local phase: u = δ at its liftoff, u = 0 at its touchdown
+                phases = [(lift_phase[i], 0)] if dA[i] == 1 else [(lift_phase[i], 0), (A.offsets[i] % 1, 1)]
+                held = [c.evaluate(np.array([min(float(dA[i]), np.nextafter(1.0, 0.0)), 0.0]))[0]
+                        for c in aA.curves[i]]
+                for start_phase, which in phases:
+                    angles = [float(h[which]) for h in held]
                     u_star = _held_phase(aB, i, angles, kinds)
                     if u_star is not None:
                         self.pause_u[i].append((start_phase, u_star))
@@ -294,10 +296,12 @@ class _Problem:
         for i in range(n):
             for x in (A.offsets[i] * TA, A.duties[i] * TA, B.offsets[i] * TB, B.duties[i] * TB):
                 dens.append(x.denominator)
-            for _, u in self.pause_u[i]:
-                dens.append((u * TB).denominator)
-            for u in self.stay_u[i]:
-                dens.append((u * TB).denominator)
+            if self.allow_pause:  # lasting pauses end exactly where B's stance meets the angle
+                for _, u in self.pause_u[i]:
+                    dens.append((u * TB).denominator)
+            # instant switches in stance (and pause ends where pauses cannot last) are rounded
+            # to the tick instead: B's stance then differs from the held angle by its speed
+            # over half a tick, far inside the checker's tolerance, and the ticks stay small
         Q = 1
         for d in dens:
             Q = _lcm(Q, d)
@@ -337,9 +341,20 @@ class _Problem:
         self.b_pieces0 = [self._pieces(B.offsets[i], B.duties[i], self.tB, span_lo, span_hi) for i in range(n)]
         self.b_touch0 = [[tick((B.offsets[i] % 1 + k) * TB) for k in range(-2, (span_hi // max(self.tB, 1)) + 3)]
                          for i in range(n)]
-        self.pause_starts = [[(tick(ph * TA) + k * self.tA, tick(u * TB)) for ph, u in self.pause_u[i]
+        self.pause_starts = [[(tick(ph * TA) + k * self.tA, round(u * TB * Q)) for ph, u in self.pause_u[i]
                               for k in range(K)] for i in range(n)]
-        self.stay_ticks = [[tick(u * TB) for u in self.stay_u[i]] for i in range(n)]
+        self.stay_ticks = [[round(u * TB * Q) for u in self.stay_u[i]] for i in range(n)]
+        # per leg, what `_options` reads for every shift
+        self.leg_facts = [(self.stand[i], self.floor[i], self.land_mode[i], self.lift_mode[i] == "join",
+                           self.b_touch0[i], self.liftoffs[i], self.ratio_scale[i], self.nominal_b[i])
+                          for i in range(n)]
+        # where pauses cannot last, a pause from t1 exists only at the shifts (mod T_B) that
+        # bring B's stance to the held angle exactly at t1: shift -> leg -> [t1]
+        self.zero_pauses: dict[int, dict[int, list[int]]] = {}
+        for i in range(n):
+            td0 = self.b_touch0[i][0] % self.tB if self.tB else 0
+            for t1, u in self.pause_starts[i]:
+                self.zero_pauses.setdefault((t1 - u - td0) % self.tB, {}).setdefault(i, []).append(t1)
         self.a_events = sorted({x for pcs in self.a_pieces for piece in pcs for x in piece})
         # on a robot without joints a leg may switch in stance wherever both gaits hold it
         # down; with `stance pause allowed` it may also stay down from an A liftoff to the
@@ -464,49 +479,53 @@ def _wrap(d: float, rotary: bool) -> float:
     return (d + math.pi) % (2 * math.pi) - math.pi if rotary else d
 
 
+_new = tuple.__new__  # LegOption(...) without its keyword handling: this is the search's hottest loop
+
+
 def _options(p: _Problem, shift: int) -> list[list[LegOption]]:
     """Every leg's options for this shift (flights in order of touchdown, then pauses)."""
     out = []
     L = p.L
     W = p.window
-    for i in range(p.n):
-        if p.stand[i]:
+    bisect_left = bisect.bisect_left
+    zero = p.zero_pauses.get(shift % p.tB, {}) if not p.allow_pause else None
+    for i, (stand, floor, land, join, touch, liftoffs, ratio_scale, nominal) in enumerate(p.leg_facts):
+        if stand:
             out.append([LegOption(p.big, -p.big, L, True, False, True)])
             continue
         opts: list[LegOption] = []
-        touch = p.b_touch0[i]
-        floor = p.floor[i]
-        land = p.land_mode[i]
-        for t1 in p.liftoffs[i]:
+        for t1 in liftoffs:
             if land == "free":
                 opts.append(LegOption(t1, t1 + floor, L, False))
                 continue
-            k = bisect.bisect_left(touch, t1 + floor - shift)
+            k = bisect_left(touch, t1 + floor - shift)
             if land == "lift":
                 if k < len(touch):
                     opts.append(LegOption(t1, touch[k] + shift, L, False, True))
                 continue
             while k < len(touch):
                 t2 = touch[k] + shift
-                r = p.ratio(i, t2 - t1)
-                opts.append(LegOption(t1, t2, r, False))
+                r = L if nominal <= 0 or t2 - t1 >= nominal else (t2 - t1) * ratio_scale  # Problem.ratio
+                opts.append(_new(LegOption, (t1, t2, r, False, False, False)))
                 if r >= L:
                     break
                 k += 1
-        if p.lift_mode[i] == "join":  # lift off `floor` before a B touchdown (or cycle start)
-            k = bisect.bisect_left(touch, floor - shift)
+        if join:  # lift off `floor` before a B touchdown (or cycle start)
+            k = bisect_left(touch, floor - shift)
             while k < len(touch) and touch[k] + shift - floor < W:
                 t2 = touch[k] + shift
                 opts.append(LegOption(t2 - floor, t2, L, False, land == "lift"))
                 k += 1
-        for t1, u in p.pause_starts[i]:
-            k = bisect.bisect_left(touch, t1 - u - shift)  # first B stance instant td + u >= t1
-            if k < len(touch):
-                t2 = touch[k] + shift + u
-                if t2 == t1 or p.allow_pause:
-                    opts.append(LegOption(t1, t2, L, True))
+        if zero is not None:  # pauses cannot last: only those of zero length, at their own shifts
+            if i in zero:
+                opts.extend(LegOption(t1, t1, L, True) for t1 in zero[i])
+        else:
+            for t1, u in p.pause_starts[i]:
+                k = bisect_left(touch, t1 - u - shift)  # first B stance instant td + u >= t1
+                if k < len(touch):
+                    opts.append(LegOption(t1, touch[k] + shift + u, L, True))
         for u in p.stay_ticks[i]:  # held down at one angle: switch where B's stance reaches it
-            k = bisect.bisect_left(touch, -u - shift)
+            k = bisect_left(touch, -u - shift)
             while k < len(touch) and touch[k] + shift + u < W:
                 t = touch[k] + shift + u
                 opts.append(LegOption(t, t, L, True))

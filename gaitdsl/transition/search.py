@@ -14,6 +14,8 @@ from .simple import simple_found, simple_switches
 
 def _breaks(a: GaitAnalysis, rule: Rule) -> list:
     """The intervals of gait a's cycle on which `rule` fails (exact)."""
+    if rule == a.gait.rule and a.stance.valid:  # its own analysis already says so
+        return []
     robot = a.gait.robot
     ev = Evaluator(rule, robot.positions, robot.com)
     return [iv for iv in a.stance.intervals if not ev.holds(iv.mask)]
