@@ -271,6 +271,7 @@ class _Problem:
         # down at one constant angle can switch in stance wherever B's stance reaches it
         self.pause_u: list[list[tuple[Fraction, Fraction]]] = [[] for _ in range(n)]  # (A phase of start, B u*)
         self.stay_u: list[list[Fraction]] = [[] for _ in range(n)]  # B u* for a leg A holds at one angle
+        self.land_u: list[list[Fraction]] = [[] for _ in range(n)]  # A u* for a leg B holds at one angle
         if joints and have_curves:
             kinds = [j.kind for j in joints]
             for i in range(n):
@@ -281,6 +282,12 @@ class _Problem:
                     if u_star is not None:
                         self.stay_u[i].append(u_star)
                     continue
+                if dA[i] < 1 and _constant_stance(aB, i):
+                    # B holds the leg at one angle: it can switch in stance wherever A's
+                    # stance reaches that angle (at its touchdown, or as it sweeps past)
+                    u_star = _held_phase(aA, i, _stance_angles(aB, i), kinds)
+                    if u_star is not None:
+                        self.land_u[i].append(u_star)
                 # the held angles, in A's local phase: u = δ at its liftoff, u = 0 at its touchdown
                 phases = [(lift_phase[i], 0)] if dA[i] == 1 else [(lift_phase[i], 0), (A.offsets[i] % 1, 1)]
                 held = [c.evaluate(np.array([min(float(dA[i]), np.nextafter(1.0, 0.0)), 0.0]))[0]
@@ -344,6 +351,11 @@ class _Problem:
         self.pause_starts = [[(tick(ph * TA) + k * self.tA, round(u * TB * Q)) for ph, u in self.pause_u[i]
                               for k in range(K)] for i in range(n)]
         self.stay_ticks = [[round(u * TB * Q) for u in self.stay_u[i]] for i in range(n)]
+        # instants where A's stance reaches the one angle B holds the leg at (within the window)
+        self.land_ticks = [sorted({t for u in self.land_u[i] for k in range(K + 1)
+                                   if 0 <= (t := round(((A.offsets[i] % 1) + u + k) * TA * Q)) < self.window})
+                           for i in range(n)]
+        self.b_stance = [(round((B.offsets[i] % 1) * TB * Q), round(B.duties[i] * TB * Q)) for i in range(n)]
         # per leg, what `_options` reads for every shift
         self.leg_facts = [(self.stand[i], self.floor[i], self.land_mode[i], self.lift_mode[i] == "join",
                            self.b_touch0[i], self.liftoffs[i], self.ratio_scale[i], self.nominal_b[i])
@@ -361,7 +373,8 @@ class _Problem:
         # next B touchdown
         self.contact_switch = [self.jointless and not self.stand[i] and dA[i] > 0 and dB[i] > 0 for i in range(n)]
         self.special = any(self.stand) or any(m != "fixed" for m in self.lift_mode) or any(
-            m not in ("touchdown",) for m in self.land_mode) or any(self.contact_switch) or any(self.stay_u)
+            m not in ("touchdown",) for m in self.land_mode) or any(self.contact_switch) or any(self.stay_u) or any(
+            self.land_u)
 
     def _pieces(self, offset: Fraction, duty: Fraction, period: int, lo: int, hi: int) -> list[tuple[int, int]]:
         if duty <= 0:
@@ -462,6 +475,7 @@ class _Problem:
             fixed = set(self.a_events)
             for i in range(self.n):
                 fixed.update(starts[i])
+                fixed.update(self.land_ticks[i])
                 if self.land_mode[i] == "free":
                     fixed.update(t1 + self.floor[i] for t1 in self.liftoffs[i])
             moving = {b for bs in betas for b in bs}
@@ -530,6 +544,9 @@ def _options(p: _Problem, shift: int) -> list[list[LegOption]]:
                 t = touch[k] + shift + u
                 opts.append(LegOption(t, t, L, True))
                 k += 1
+        if p.land_ticks[i]:  # where A's stance reaches the angle B holds: instantly, if B holds it down then
+            td0, length = p.b_stance[i]
+            opts.extend(LegOption(t, t, L, True) for t in p.land_ticks[i] if (t - shift - td0) % p.tB < length)
         if p.contact_switch[i]:
             opts.extend(_contact_switches(p, i, shift))
         out.append(opts)
