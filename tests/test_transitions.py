@@ -484,3 +484,31 @@ def test_truncated_enumeration_still_returns_a_valid_transition(tmp_path, monkey
     found = search(res.gaits["A"], res.gaits["B"], max_cycles=2)
     checked = recheck(transition_source(found, "A_to_B", ["wave.gait"]), tmp_path / "A_to_B.gait")
     assert not checked.errors and checked.transitions["A_to_B"].ok
+
+
+def test_gaits_of_different_robots_are_refused_before_anything_reads_their_legs(write):
+    """Before: a quad with two speed-limited joints against the 6-leg, 1-joint RHex reached the
+    joint speed limits of the simple-transition path and ended in an IndexError (exit 3)."""
+    from gaitdsl.transition import DifferentRobots, best_transition
+
+    p = write("quad.gait", """robot quad {
+    leg LF at (0.3, 0.2) m
+    leg RF at (0.3, -0.2) m
+    leg LH at (-0.3, 0.2) m
+    leg RH at (-0.3, -0.2) m
+    joint hip limited(-30 deg, 30 deg) max speed 10 rad/s
+    joint knee limited(0 deg, 90 deg) max speed 10 rad/s
+    valid when stance >= 2
+}
+gait trot on quad {
+    period 0.6 s
+    offset 0 0.5 0.5 0
+    duty 0.6
+    shape hip = keyframes linear { stance 0: 10 deg stance 1: -10 deg flight 0.5: 0 deg }
+    shape knee = keyframes linear { stance 0: 40 deg stance 1: 40 deg flight 0.5: 70 deg }
+}
+""")
+    res = gaitdsl.check([str(p), "@rhex/tripod.gait"])
+    for a, b in (("trot", "tripod"), ("tripod", "trot")):
+        with pytest.raises(DifferentRobots):
+            best_transition(res.gaits[a], res.gaits[b])
