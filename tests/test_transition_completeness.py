@@ -19,9 +19,12 @@ S the speed minimum = max over joints of FlightProfile.peak_rate / max speed):
   ratio 1;
 - steps → stands (δ_B = 1): flights from each A liftoff landing exactly max(F_A, S) later;
 - up (δ_A = 0) → steps: flights from each start of the leg's A cycle (phase = offset) to B
-  touchdowns, as steps → steps;
+  touchdowns, as steps → steps (at once, too, on a robot without joints);
+- up → stands: from each start of its A cycle, landing the floor S later (at least a little
+  later with joints);
 - steps or stands → up (δ_B = 0): `lift` from an A liftoff (or, standing, exactly max(F_A, S)
-  before) to the first start of the leg's B cycle at least that floor later, ratio 1;
+  before) to the first start of the leg's B cycle at least that floor later, ratio 1 (a
+  `lift` may be instant);
 - stands → stands: an instant switch at the start of the transition (no joints, or the same
   constant angle on a limited joint);
 - a standing leg whose stance angle varies (a rotary joint turns through its stance; keyframes
@@ -35,9 +38,12 @@ S the speed minimum = max over joints of FlightProfile.peak_rate / max speed):
   to the next B touchdown (across the gap);
 - zero-length switches (every robot): instants where both gaits hold the leg down (A's
   stance closed at its liftoff, B's half-open) and, with joints, the angles agree (exact
-  roots of piecewise-linear angles, mod 360° on a rotary joint); without joints the ends of
-  each such overlap that are attained: the later touchdown, and A's liftoff when B still
-  holds the leg down.
+  roots of piecewise-linear angles, mod 360° on a rotary joint) at an A liftoff or touchdown,
+  or anywhere when one of the two gaits holds the leg at one constant angle; without joints
+  the ends of each such overlap that are attained: the later touchdown, and A's liftoff when
+  B still holds the leg down. Instants where two moving stances cross mid-stance are valid
+  too (the checker accepts them) but §8.1 says the search does not try them: the property
+  leaves them out, and `test_crossings_mid_stance_check` shows one the checker accepts.
 
 Not enumerated (so never claimed): positive pauses of a leg standing at one angle (its start
 is free and the best one is not attained), pause ends after the first matching instant,
@@ -134,7 +140,7 @@ def _shape(draw, joint: str, kind: str, constant: int | None = None) -> str:
     return f"keyframes linear {{ flight 0: {x} deg flight 0.5: {y} deg }}"
 
 
-PAIRS = [(STAND, STEP), (STEP, STAND), (UP, STEP), (STEP, UP), (STAND, UP), (STAND, STAND)]
+PAIRS = [(STAND, STEP), (STEP, STAND), (UP, STEP), (STEP, UP), (STAND, UP), (UP, STAND), (STAND, STAND)]
 
 
 def _rules(n: int, left: int):
@@ -162,8 +168,7 @@ def problems(draw, legs=(4, 6), cycles=(1, 2)):
     speed = draw(st.sampled_from([None, "1.05", "1.5"])) if joint else None  # × the gaits' own peak speed
     pause = draw(st.booleans())
     kinds = [(STEP, STEP)] * n
-    pairs = [p for p in PAIRS if not (p == (STAND, UP) and joint and speed is None)  # a jump: no flight floor
-             and not (p == (STAND, STAND) and joint == "rotary")]  # never the same constant angle
+    pairs = [p for p in PAIRS if not (p == (STAND, STAND) and joint == "rotary")]  # never one constant angle
     for i in draw(st.lists(st.integers(0, n - 1), max_size=2, unique=True)):
         kinds[i] = draw(st.sampled_from(pairs))
     com = draw(st.sampled_from([("0", "0"), ("0.01", "0")]))
@@ -316,10 +321,13 @@ def _interp(points, u):
 class BruteForce:
     """Every §8.1 option of every leg at each of `shifts` start phases, all combinations."""
 
-    # Option families, all enumerated in the tests. For diagnosis a family can be left out:
-    # "zero-any" (zero-length switches with joints other than at A's liftoffs and touchdowns),
-    # "edge" (pauses and switches ending exactly at a B touchdown, at B's touchdown angle).
-    FAMILIES = frozenset({"flight", "pause", "zero", "zero-any", "edge"})
+    # Option families. The property uses FAMILIES: what §8.1 says the search tries. "zero-any"
+    # adds instant switches where two moving stances cross mid-stance (the checker accepts
+    # them; the search does not try them). For diagnosis a family can be left out: "edge"
+    # (pauses and switches ending exactly at a B touchdown, at B's touchdown angle), "stand-b"
+    # (pauses and switches into a leg B always holds down, other than at its B cycle starts).
+    FAMILIES = frozenset({"flight", "pause", "zero", "edge", "stand-b"})
+    ALL = FAMILIES | {"zero-any"}
 
     def __init__(self, aA, aB, K: int, shifts: int = SHIFTS, families=FAMILIES):
         self.aA, self.aB = aA, aB
@@ -540,7 +548,8 @@ class BruteForce:
             starts = lifts if kA == STEP else cyc_a
             for t1 in starts:
                 for t2 in b_td:
-                    if t2 <= t1 or t2 - t1 < Ss:
+                    instant = kA == UP and not joints and t2 == t1  # already up: it may land at once
+                    if (t2 <= t1 and not instant) or t2 - t1 < Ss:
                         continue
                     r = min(F(1), (t2 - t1) / self.FB[i])
                     out.append(Opt("flight", t1, t2, r))
@@ -550,8 +559,8 @@ class BruteForce:
             kind = "flight" if kB == STEP else "lift"
             fb = self.FB[i] if kB == STEP else F(0)
             floor, exact = max(fb, Ss), max(fb, S)
-            if joints and floor == 0:
-                pass  # a zero-length flight between two angles would be a jump
+            if joints and floor == 0 and kind == "flight":
+                pass  # a zero-length flight between two angles would be a jump (a `lift` may be instant)
             elif free_a:  # lift off exactly the floor before a B touchdown (or cycle start)
                 for t2 in b_td:
                     t1 = t2 - floor
@@ -563,6 +572,13 @@ class BruteForce:
         if kA == STEP and kB == STAND and "flight" in self.families:
             floor = max(self.FA[i], Ss)
             for t1 in lifts:
+                t2 = t1 + floor if free_b else next(t for t in b_td if t >= t1 + floor)
+                out.append(Opt("flight", t1, t2, F(1)))
+        if kA == UP and kB == STAND and "flight" in self.families:
+            # from the start of its A cycle, landing the floor S later (at once without joints;
+            # with joints at least a tick: here a little more, which only stands the leg later)
+            floor = max(Ss, TB / 10000) if joints else Ss
+            for t1 in cyc_a:
                 t2 = t1 + floor if free_b else next(t for t in b_td if t >= t1 + floor)
                 out.append(Opt("flight", t1, t2, F(1)))
         if kA == STEP and kB == UP and "flight" in self.families:
@@ -590,6 +606,8 @@ class BruteForce:
         if "zero" in self.families:
             for t in self._zero_length(i, shift):
                 out.append(Opt("pause", t, t, F(1)))
+        if kB == STAND and "stand-b" not in self.families:  # (for diagnosis only)
+            out = [o for o in out if o.kind != "pause" or ((o.end - shift) / TB - self.B.offsets[i]).denominator == 1]
         return out
 
     def _first_match(self, i: int, shift: F, t1: F, theta: F) -> F | None:
@@ -627,8 +645,12 @@ class BruteForce:
             ts = [t for t in ts if self._in_window(t) and self._a_down(i, t) and self._b_down(i, t, shift)]
             if "edge" not in self.families:
                 ts = [t for t in ts if not any(t == td for td, _ in self._b_times(i, shift, t, t))]
-            if "zero-any" not in self.families:  # only where a pause may start (A's events)
-                ts = [t for t in ts if self._a_event(i, t) or (self.kinds[i][0] == STAND and self.const["A"][i])]
+            if "zero-any" not in self.families:
+                # the search tries A's events (where a pause starts) and every instant where a
+                # moving stance reaches the one angle the other gait holds the leg at, not two
+                # moving stances crossing mid-stance (docs/language.md §8.1)
+                fixed = (kA == STAND and self.const["A"][i]) or (kB == STAND and self.const["B"][i])
+                ts = [t for t in ts if fixed or self._a_event(i, t)]
             return ts
         out = set()
         a_st = self._a_times(i, -self.TA, W + self.TA) if kA == STEP else [(None, None)]
@@ -896,9 +918,34 @@ def test_search_is_never_worse_than_a_brute_force_long(tmp_path, spec):
     check_complete(_finish_speed(spec, tmp_path), spec.K, tmp_path, shifts=400, note=note)
 
 
+def _recorded(path: Path) -> tuple[str, int]:
+    text = path.read_text()
+    return text, int(text.split("\n", 1)[0].removeprefix("# K = "))
+
+
+@pytest.mark.parametrize("path", sorted((DATA / "crossings").glob("*.gait")), ids=lambda p: p.stem)
+def test_crossings_mid_stance_check(tmp_path, path):
+    """An instant switch where two moving stances cross mid-stance, which the search does not
+    try (docs/language.md §8.1): the brute force with those finds it, the checker accepts it,
+    and the search's own answer checks too."""
+    text, K = _recorded(path)
+    aA, aB = _load(text, tmp_path)
+    bf = BruteForce(aA, aB, K, families=BruteForce.ALL)
+    best = bf.run()
+    assert best is not None
+    bf.recheck_with_sweep(best)
+    assert any(o.start == o.end and o.kind == "pause" and not bf._a_event(i, o.start)
+               for i, o in enumerate(best.opts) if o.start is not None), describe(best)
+    (tmp_path / "bf.gait").write_text(bf.source(best, "bf", ["pair.gait"]))
+    checked = gaitdsl.check([str(tmp_path / "bf.gait")])
+    assert not checked.errors and checked.transitions["bf"].ok, [d.message for d in checked.errors]
+    found = best_transition(aA, aB, max_cycles=K)
+    checked = recheck(transition_source(found, "A_to_B", ["pair.gait"]), tmp_path / "A_to_B.gait")
+    assert not checked.errors and checked.transitions["A_to_B"].ok
+
+
 @pytest.mark.parametrize("path", sorted(DATA.glob("*.gait")), ids=lambda p: p.stem)
 def test_recorded_problems(tmp_path, path):
     """Problems where the search was once worse than the brute force (the first line says K)."""
-    text = path.read_text()
-    K = int(text.split("\n", 1)[0].removeprefix("# K = "))
+    text, K = _recorded(path)
     assert check_complete(text, K, tmp_path) == "compared"
