@@ -317,7 +317,12 @@ def _no_shift_beats_the_candidates(aA, aB, max_cycles, rng, extra=300):
     TB, _ = T.matched_period(aA.gait, aB.gait, aA, aB, True)
     p = T._Problem(aA, aB, TB, max_cycles, True, None, aA.gait.robot.rule)
     cands = p.shifts()
-    others = {int(x) for x in rng.integers(0, p.tB, extra)} | {(c + d) % p.tB for c in cands for d in (-1, 1)}
+    # both neighbours of every candidate; where that is very many (robots without joints,
+    # whose instant switches add candidates), a seeded sample of `extra` of them
+    near = sorted({(c + d) % p.tB for c in cands for d in (-1, 1)} - set(cands))
+    if len(near) > extra:
+        near = [near[k] for k in sorted(rng.choice(len(near), extra, replace=False))]
+    others = {int(x) for x in rng.integers(0, p.tB, extra)} | set(near)
     best = None if found is None else (int(found.ratio * p.L), int(-found.duration * p.Q))
     for s in sorted(others):
         # with the search's best as the bar, the evaluation returns only what could beat it
