@@ -24,7 +24,7 @@ S the speed minimum = max over joints of FlightProfile.peak_rate / max speed):
   later with joints);
 - steps or stands → up (δ_B = 0): `lift` from an A liftoff (or, standing, exactly max(F_A, S)
   before) to the first start of the leg's B cycle at least that floor later, ratio 1 (a
-  `lift` may be instant);
+  `lift` lasts a little at least where the leg has joints, else its blend would jump);
 - stands → stands: an instant switch at the start of the transition (no joints, or the same
   constant angle on a limited joint);
 - a standing leg whose stance angle varies (a rotary joint turns through its stance; keyframes
@@ -559,9 +559,11 @@ class BruteForce:
             kind = "flight" if kB == STEP else "lift"
             fb = self.FB[i] if kB == STEP else F(0)
             floor, exact = max(fb, Ss), max(fb, S)
-            if joints and floor == 0 and kind == "flight":
-                pass  # a zero-length flight between two angles would be a jump (a `lift` may be instant)
-            elif free_a:  # lift off exactly the floor before a B touchdown (or cycle start)
+            if joints and floor == 0:
+                # instant, the retimed flight would jump between two angles (G414); the search
+                # flies at least a tick: here a little more, which only lifts the leg earlier
+                floor = TB / 10000
+            if free_a:  # lift off exactly the floor before a B touchdown (or cycle start)
                 for t2 in b_td:
                     t1 = t2 - floor
                     if 0 <= t1 and t1 + (floor - exact) < W:
