@@ -127,6 +127,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
     rank = {r: k for k, r in enumerate(sorted({o.ratio for leg in opts for o in leg}))}
     leg_ranks = [np.array([rank[o.ratio] for o in leg]) for leg in opts]
 
+    pauses = [np.array([o.pause for o in leg], dtype=bool) for leg in opts] if p.special else None
     starts = [np.array([o.start for o in leg], dtype=object) for leg in opts]
     ends = [np.array([o.end for o in leg], dtype=object) for leg in opts]
     small = end < 2 ** 62 and p.big < 2 ** 62  # ticks fit int64, so durations can prune the enumeration
@@ -148,11 +149,14 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
             if p.monotone and len(idx) > 1:
                 seen, keep = set(), []
                 for k in idx.tolist():  # per liftoff, the earliest qualifying touchdown dominates
-                    key = (opts[i][k].pause, opts[i][k].start)
-                    if key not in seen:
+                    o = opts[i][k]
+                    key = (o.pause, o.start)
+                    if o.start > o.end or key not in seen:  # (a flexible switch is its own option)
                         seen.add(key)
                         keep.append(k)
                 idx = np.array(keep)
+                if p.special and small and not p.order and len(idx) > 1:  # (instant switches add options)
+                    idx = _undominated(idx, bits[i], leg_ranks[i], starts[i], ends[i], pauses[i])
             if not len(idx):
                 return None
             allowed.append(idx)
@@ -183,6 +187,11 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
         span = (np.full(1, np.iinfo(np.int64).max), np.full(1, np.iinfo(np.int64).min)) if cap is not None else None
         for i in range(n):
             m = len(allowed[i])
+            if len(masks) * m > bound:  # never build more than the bound holds (the rest is not seen)
+                cut = max(1, bound // m)
+                masks, choice = masks[:cut], choice[:cut]
+                if span is not None:
+                    span = (span[0][:cut], span[1][:cut])
             masks = (masks[:, None, :] | bits[i][allowed[i]][None, :, :]).reshape(-1, E)
             choice = np.concatenate([np.repeat(choice, m, axis=0), np.tile(allowed[i], len(choice))[:, None]], axis=1)
             ok = None
@@ -273,6 +282,26 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
     ratio = min(o.ratio for o in sel)
     first = min(o.start for o in sel)
     return (ratio, -max(max(o.end for o in sel) - first, 0), shift, sel, first), None
+
+
+def _undominated(idx: np.ndarray, bits: np.ndarray, ranks: np.ndarray, starts: np.ndarray, ends: np.ndarray,
+                 pauses: np.ndarray) -> np.ndarray:
+    """The options of `idx` (one leg's) that no other dominates, for a monotone rule.
+
+    Option x dominates y when the leg is down under y only where it is also down under x
+    (so every combination valid with y is valid with x), x's ratio is no lower, x adds no
+    more to the span (start no earlier, end no later; a flexible switch's start = hi and
+    end = lo compare the same way), and x pauses no more. Among equals the first is kept."""
+    down = bits[idx] != 0
+    m = len(idx)
+    sub = ~np.any(down[None, :, :] & ~down[:, None, :], axis=2)  # sub[x, y]: y's stance within x's
+    r, s, e, pz = ranks[idx], starts[idx], ends[idx], pauses[idx]
+    dom = sub & (r[:, None] >= r[None, :]) & (s[:, None] >= s[None, :]) & (e[:, None] <= e[None, :]) & (
+        pz[:, None] <= pz[None, :])
+    np.fill_diagonal(dom, False)
+    order = np.arange(m)
+    strict = dom & (~dom.T | (order[:, None] < order[None, :]))
+    return idx[~strict.any(axis=0)]
 
 
 def _valid_rows(p: _Problem, masks: np.ndarray) -> np.ndarray:
