@@ -325,8 +325,10 @@ class BruteForce:
     # adds instant switches where two moving stances cross mid-stance (the checker accepts
     # them; the search does not try them). For diagnosis a family can be left out: "edge"
     # (pauses and switches ending exactly at a B touchdown, at B's touchdown angle), "stand-b"
-    # (pauses and switches into a leg B always holds down, other than at its B cycle starts).
-    FAMILIES = frozenset({"flight", "pause", "zero", "edge", "stand-b"})
+    # (pauses and switches into a leg B always holds down, other than at its B cycle starts),
+    # "multi" (pauses and switches ending at any but the first angle match of B's cycle),
+    # "early" (instant switches into a constant B stance in an A stance begun before t = 0).
+    FAMILIES = frozenset({"flight", "pause", "zero", "edge", "stand-b", "multi", "early"})
     ALL = FAMILIES | {"zero-any"}
 
     def __init__(self, aA, aB, K: int, shifts: int = SHIFTS, families=FAMILIES):
@@ -623,6 +625,8 @@ class BruteForce:
             taus = [t for t in self._matches([(F(0), TB, theta, theta)], one, segs) if t < d * TB]
             got = self._taus[(i, theta)] = (taus, segs)
         taus, segs = got
+        if "multi" not in self.families:  # (for diagnosis only: the first match of B's cycle)
+            taus = taus[:1]
         if not taus:
             return None
         base = shift + self.B.offsets[i] * self.TB
@@ -653,6 +657,12 @@ class BruteForce:
                 # moving stances crossing mid-stance (docs/language.md §8.1)
                 fixed = (kA == STAND and self.const["A"][i]) or (kB == STAND and self.const["B"][i])
                 ts = [t for t in ts if fixed or self._a_event(i, t)]
+                if fixed and kA == STEP and "early" not in self.families:  # (diagnosis: A stances from t >= 0)
+                    ts = [t for t in ts if any(0 <= td <= t <= lo for td, lo in self._a_times(i, t, t))]
+                if not fixed and "multi" not in self.families:  # (diagnosis: as a pause would end)
+                    pts = self.points["A"][i]
+                    ts = [t for t in ts if self._first_match(i, shift, t, pts[-1][1] if kA == STEP and any(
+                        t == lo for _, lo in self._a_times(i, t, t)) else pts[0][1]) == t]
             return ts
         out = set()
         a_st = self._a_times(i, -self.TA, W + self.TA) if kA == STEP else [(None, None)]
@@ -860,14 +870,15 @@ def _load(text: str, tmp_path: Path):
     return aA, aB
 
 
-def check_complete(text: str, K: int, tmp_path: Path, shifts: int = SHIFTS, note=print) -> str:
+def check_complete(text: str, K: int, tmp_path: Path, shifts: int = SHIFTS, note=print,
+                   families=BruteForce.FAMILIES) -> str:
     """The property on one problem (gaits A and B in `text`); returns what happened."""
     note(f"K = {K}\n{text}")
     ab = _load(text, tmp_path)
     if ab is None:
         return "skipped"
     aA, aB = ab
-    bf = BruteForce(aA, aB, K, shifts)
+    bf = BruteForce(aA, aB, K, shifts, families)
     best = bf.run()
     note(f"brute force: {describe(best)}")
     if best is not None:
