@@ -79,7 +79,10 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
             return None, None
     n = p.n
     # at least one tick, so that a transition of instant switches at t = 0 is checked on B's stance after them
-    end = max(max((o.start if o.start > o.end else o.end) for leg in opts for o in leg if not o.stand), 1)
+    if p.special:
+        end = max(max((o.start if o.start > o.end else o.end) for leg in opts for o in leg if not o.stand), 1)
+    else:  # every option is an ordinary interval
+        end = max(max(o.end for leg in opts for o in leg), 1)
     events = set(p.a_events[:bisect.bisect_right(p.a_events, end)])
     events.add(0)
     events.add(end)
@@ -92,7 +95,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
             events.add(b)
     for leg in opts:
         for o in leg:
-            if not o.stand:
+            if not o.stand:  # (LegOption.stand: no instant of its own)
                 events.add(o.start)
                 events.add(o.end)
     grid = sorted(events)

@@ -136,12 +136,13 @@ def _lcm(a: int, b: int) -> int:
 _STANCE_SAMPLES: dict[int, tuple] = {}  # id(curve) -> (curve, duty, u, θ(u)): B's stance, sampled once
 
 
-def _held_phase(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str]) -> Fraction | None:
-    """Local phase u in B's stance [0, δ) where every joint holds `angles` (mod 2π for rotary)."""
+def _held_phases(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str]) -> list[Fraction]:
+    """Every local phase u in B's stance [0, δ) where every joint holds `angles` (mod 2π for
+    rotary): the first of each run of samples that equal it, and each crossing between two."""
     B = aB.gait
     delta = float(B.duties[leg])
     if delta <= 0 or not aB.curves:
-        return None
+        return []
     curve = aB.curves[leg][0]
     hit = _STANCE_SAMPLES.get(id(curve))
     if hit is None or hit[0] is not curve or hit[1] != delta:  # (the curve itself guards against a reused id)
@@ -155,23 +156,26 @@ def _held_phase(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str
         diff = np.mod(th - target + math.pi, 2 * math.pi) - math.pi
     else:
         diff = th - target
-    hits = np.nonzero(np.abs(diff) <= 1e-12)[0]  # (a held angle equal to B's up to rounding)
-    if len(hits):
-        u_star = float(u[hits[0]])
-    else:
-        flips = np.nonzero((np.sign(diff[:-1]) != np.sign(diff[1:])) & (np.abs(diff[:-1]) < 1.0))[0]
-        if not len(flips):
-            return None
-        a = flips[0]
-        u_star = float(u[a] - diff[a] * (u[a + 1] - u[a]) / (diff[a + 1] - diff[a]))
-    for j in range(1, len(angles)):
-        thj, _ = aB.curves[leg][j].evaluate(np.array([u_star]))
-        d = thj[0] - angles[j]
-        if kinds[j] == "rotary":
-            d = (d + math.pi) % (2 * math.pi) - math.pi
-        if abs(d) > 1e-3:
-            return None
-    return Fraction(u_star).limit_denominator(10**7)
+    equal = np.abs(diff) <= 1e-12  # (a held angle equal to B's up to rounding)
+    starts = np.nonzero(equal & ~np.concatenate([[False], equal[:-1]]))[0]
+    candidates = [float(u[k]) for k in starts]
+    flips = np.nonzero(~equal[:-1] & ~equal[1:] & (np.sign(diff[:-1]) != np.sign(diff[1:]))
+                       & (np.abs(diff[:-1]) < 1.0))[0]
+    candidates += [float(u[a] - diff[a] * (u[a + 1] - u[a]) / (diff[a + 1] - diff[a])) for a in flips]
+    out = []
+    for u_star in sorted(candidates):
+        ok = True
+        for j in range(1, len(angles)):
+            thj, _ = aB.curves[leg][j].evaluate(np.array([u_star]))
+            d = thj[0] - angles[j]
+            if kinds[j] == "rotary":
+                d = (d + math.pi) % (2 * math.pi) - math.pi
+            if abs(d) > 1e-3:
+                ok = False
+                break
+        if ok:
+            out.append(Fraction(u_star).limit_denominator(10**7))
+    return out
 
 
 class LegOption(NamedTuple):
@@ -278,25 +282,19 @@ class _Problem:
                 if self.stand[i] or dA[i] == 0 or dB[i] == 0:
                     continue
                 if dA[i] == 1 and self.lift_mode[i] == "join":
-                    u_star = _held_phase(aB, i, _stance_angles(aA, i), kinds)
-                    if u_star is not None:
-                        self.stay_u[i].append(u_star)
+                    self.stay_u[i].extend(_held_phases(aB, i, _stance_angles(aA, i), kinds))
                     continue
                 if dA[i] < 1 and _constant_stance(aB, i):
                     # B holds the leg at one angle: it can switch in stance wherever A's
                     # stance reaches that angle (at its touchdown, or as it sweeps past)
-                    u_star = _held_phase(aA, i, _stance_angles(aB, i), kinds)
-                    if u_star is not None:
-                        self.land_u[i].append(u_star)
+                    self.land_u[i].extend(_held_phases(aA, i, _stance_angles(aB, i), kinds))
                 # the held angles, in A's local phase: u = δ at its liftoff, u = 0 at its touchdown
                 phases = [(lift_phase[i], 0)] if dA[i] == 1 else [(lift_phase[i], 0), (A.offsets[i] % 1, 1)]
                 held = [c.evaluate(np.array([min(float(dA[i]), np.nextafter(1.0, 0.0)), 0.0]))[0]
                         for c in aA.curves[i]]
                 for start_phase, which in phases:
                     angles = [float(h[which]) for h in held]
-                    u_star = _held_phase(aB, i, angles, kinds)
-                    if u_star is not None:
-                        self.pause_u[i].append((start_phase, u_star))
+                    self.pause_u[i].extend((start_phase, u) for u in _held_phases(aB, i, angles, kinds))
         # ticks also resolve TB/48000, the resolution of the shortest flights that joint speed
         # limits allow (those are rounded up to a tick)
         dens = [TA.denominator, TB.denominator, (TB / FLIGHT_RESOLUTION).denominator]
@@ -352,7 +350,7 @@ class _Problem:
                               for k in range(K)] for i in range(n)]
         self.stay_ticks = [[round(u * TB * Q) for u in self.stay_u[i]] for i in range(n)]
         # instants where A's stance reaches the one angle B holds the leg at (within the window)
-        self.land_ticks = [sorted({t for u in self.land_u[i] for k in range(K + 1)
+        self.land_ticks = [sorted({t for u in self.land_u[i] for k in range(-1, K + 1)
                                    if 0 <= (t := round(((A.offsets[i] % 1) + u + k) * TA * Q)) < self.window})
                            for i in range(n)]
         self.b_stance = [(round((B.offsets[i] % 1) * TB * Q), round(B.duties[i] * TB * Q)) for i in range(n)]
@@ -538,6 +536,9 @@ def _options(p: _Problem, shift: int) -> list[list[LegOption]]:
                 k = bisect_left(touch, t1 - u - shift)  # first B stance instant td + u >= t1
                 if k < len(touch):
                     opts.append(LegOption(t1, touch[k] + shift + u, L, True))
+        if not p.special:
+            out.append(opts)
+            continue
         for u in p.stay_ticks[i]:  # held down at one angle: switch where B's stance reaches it
             k = bisect_left(touch, -u - shift)
             while k < len(touch) and touch[k] + shift + u < W:
