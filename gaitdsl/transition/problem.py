@@ -136,7 +136,18 @@ def _lcm(a: int, b: int) -> int:
 _STANCE_SAMPLES: dict[int, tuple] = {}  # id(curve) -> (curve, duty, u, θ(u)): B's stance, sampled once
 
 
-def _held_phases(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str]) -> list[Fraction]:
+def _joints_agree(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str], u_star: float) -> bool:
+    for j in range(1, len(angles)):
+        d = aB.curves[leg][j].evaluate(np.array([u_star]))[0][0] - angles[j]
+        if kinds[j] == "rotary":
+            d = (d + math.pi) % (2 * math.pi) - math.pi
+        if abs(d) > 1e-3:
+            return False
+    return True
+
+
+def _held_phases(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str],
+                 runs: list | None = None) -> list[Fraction]:
     """Every local phase u in B's stance [0, δ) where every joint holds `angles` (mod 2π for
     rotary): the first of each run of samples that equal it, and each crossing between two."""
     B = aB.gait
@@ -158,6 +169,12 @@ def _held_phases(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[st
         diff = th - target
     equal = np.abs(diff) <= 1e-12  # (a held angle equal to B's up to rounding)
     starts = np.nonzero(equal & ~np.concatenate([[False], equal[:-1]]))[0]
+    if runs is not None:  # where B's stance holds the angle for a while: (first, last) sample of each run
+        ends = np.nonzero(equal & ~np.concatenate([equal[1:], [False]]))[0]
+        for a, b in zip(starts, ends):
+            if b > a and _joints_agree(aB, leg, angles, kinds, float(u[a])) and _joints_agree(
+                    aB, leg, angles, kinds, float(u[b])):
+                runs.append((Fraction(float(u[a])).limit_denominator(10**7), Fraction(float(u[b])).limit_denominator(10**7)))
     candidates = [float(u[k]) for k in starts]
     flips = np.nonzero(~equal[:-1] & ~equal[1:] & (np.sign(diff[:-1]) != np.sign(diff[1:]))
                        & (np.abs(diff[:-1]) < 1.0))[0]
@@ -274,6 +291,9 @@ class _Problem:
         # (zero-length ones are instant switches, allowed on every robot); a leg A holds
         # down at one constant angle can switch in stance wherever B's stance reaches it
         self.pause_u: list[list[tuple[Fraction, Fraction]]] = [[] for _ in range(n)]  # (A phase of start, B u*)
+        # where B's stance holds the held angle over [lo, hi] of its phase, a pause from t1 has
+        # zero length whenever t1 falls in it: (A phase of start, lo, hi)
+        self.pause_runs: list[list[tuple[Fraction, Fraction, Fraction]]] = [[] for _ in range(n)]
         self.stay_u: list[list[Fraction]] = [[] for _ in range(n)]  # B u* for a leg A holds at one angle
         self.land_u: list[list[Fraction]] = [[] for _ in range(n)]  # A u* for a leg B holds at one angle
         if joints and have_curves:
@@ -294,7 +314,9 @@ class _Problem:
                         for c in aA.curves[i]]
                 for start_phase, which in phases:
                     angles = [float(h[which]) for h in held]
-                    self.pause_u[i].extend((start_phase, u) for u in _held_phases(aB, i, angles, kinds))
+                    runs: list = []
+                    self.pause_u[i].extend((start_phase, u) for u in _held_phases(aB, i, angles, kinds, runs))
+                    self.pause_runs[i].extend((start_phase, lo, hi) for lo, hi in runs)
         # ticks also resolve TB/48000, the resolution of the shortest flights that joint speed
         # limits allow (those are rounded up to a tick)
         dens = [TA.denominator, TB.denominator, (TB / FLIGHT_RESOLUTION).denominator]
@@ -360,6 +382,8 @@ class _Problem:
                           for i in range(n)]
         # where pauses cannot last, a pause from t1 exists only at the shifts (mod T_B) that
         # bring B's stance to the held angle exactly at t1: shift -> leg -> [t1]
+        self.zero_runs = [[(tick(ph * TA) + k * self.tA, math.ceil(lo * TB * Q), math.floor(hi * TB * Q))
+                           for ph, lo, hi in self.pause_runs[i] for k in range(K)] for i in range(n)]
         self.zero_pauses: dict[int, dict[int, list[int]]] = {}
         for i in range(n):
             td0 = self.b_touch0[i][0] % self.tB if self.tB else 0
@@ -465,6 +489,9 @@ class _Problem:
             for t1 in self.liftoffs[i]:
                 cands.add((t1 + self.nominal_b[i] - td) % tB)
                 cands.add((t1 + self.floor[i] - td) % tB)
+            for t1, lo, hi in self.zero_runs[i]:
+                for x in (t1 - lo - td, t1 - hi - td):
+                    cands.update(((x - 1) % tB, x % tB, (x + 1) % tB))
             for t1, u in self.pause_starts[i]:
                 cands.add((t1 - u - td) % tB)  # a zero-length pause
                 if self.allow_pause:
@@ -528,6 +555,11 @@ def _options(p: _Problem, shift: int) -> list[list[LegOption]]:
                 t2 = touch[k] + shift
                 opts.append(LegOption(t2 - floor, t2, L, False, land == "lift"))
                 k += 1
+        if p.zero_runs[i]:  # B's stance holds the angle for a while: instantly, if t1 falls in it
+            td0 = touch[0] % p.tB
+            for t1, lo, hi in p.zero_runs[i]:
+                if lo <= (t1 - shift - td0) % p.tB <= hi:
+                    opts.append(LegOption(t1, t1, L, True))
         if zero is not None:  # pauses cannot last: only those of zero length, at their own shifts
             if i in zero:
                 opts.extend(LegOption(t1, t1, L, True) for t1 in zero[i])
