@@ -918,13 +918,15 @@ FAST = {"deadline": None, "suppress_health_check": [HealthCheck.function_scoped_
 # Each example costs up to about a second (the brute force dominates), so the quick run does
 # not shrink a failure (that takes minutes); it reports the example as found (K and the .gait
 # text are printed). The long run shrinks.
-@settings(max_examples=30, phases=[Phase.explicit, Phase.reuse, Phase.generate], **FAST)
+# derandomize: the README's test command (CI) sees the same 30 problems every run; the long
+# run below explores new ones (`pytest -m fuzz`)
+@settings(max_examples=30, phases=[Phase.explicit, Phase.reuse, Phase.generate], derandomize=True, **FAST)
 @given(problems())
 def test_search_is_never_worse_than_a_brute_force(tmp_path, spec):
     check_complete(_finish_speed(spec, tmp_path), spec.K, tmp_path, note=note)
 
 
-@pytest.mark.slow
+@pytest.mark.fuzz  # 300 random problems, about 6 minutes: run with `pytest -m fuzz`
 @settings(max_examples=300, **FAST)
 @given(problems())
 def test_search_is_never_worse_than_a_brute_force_long(tmp_path, spec):
