@@ -497,7 +497,8 @@ class _Problem:
                 if self.allow_pause:
                     cands.add((t1 - u - td + 1) % tB)
         if self.special:
-            fixed = set(self.a_events)
+            # (0 and the window's end too: a moving switch instant enters or leaves the window there)
+            fixed = set(self.a_events) | {0, self.window - 1, self.window}
             for i in range(self.n):
                 fixed.update(starts[i])
                 fixed.update(self.land_ticks[i])
