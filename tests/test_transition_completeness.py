@@ -8,9 +8,20 @@ is written here from the language reference alone (it calls nothing private of
 `gaitdsl.transition`); it is a lower bound on the true optimum because it looks only at a
 grid of relative start phases, so the property holds for a complete search.
 
+`max_cycles = K` means (issue 19): every leg's switch starts within K cycles of A of the
+transition's start s0, the earliest switch start: s_i < s0 + K·T_A for every leg, i.e.
+max s_i − min s_i < K·T_A, wherever A's phase 0 is. A switch starts at its liftoff (a flight
+or a `lift`, also a standing leg's flight lifting off before a B touchdown) or its instant (a
+pause, or a zero-length switch); legs both gaits hold down (an instant switch at the start)
+do not count. An instant switch that may happen anywhere in a stretch [lo, hi] (on a robot
+without joints, wherever both gaits hold the leg down) is placed at max(lo, s0) and counts
+with lo for the window and with hi for s0. By A's periodicity s0 can be taken in [0, T_A), so
+all starts lie in [0, (K + 1)·T_A).
+
 The brute force, for gait A at phase 0 at t = 0 and B shifted by `shift` (B's phase at t is
-(t − shift)/T_B', T_B' the ground-speed matched period), with every switch starting in the
-window [0, K·T_A), enumerates per leg (δ a duty factor, F = (1 − δ)·T a nominal flight,
+(t − shift)/T_B', T_B' the ground-speed matched period), generates every option starting in
+the window [0, (K + 1)·T_A) and keeps the combinations whose starts lie within less than
+K·T_A of each other. It enumerates per leg (δ a duty factor, F = (1 − δ)·T a nominal flight,
 S the speed minimum = max over joints of FlightProfile.peak_rate / max speed):
 
 - steps → steps: flights from each A liftoff to each B touchdown at least max(S, >0) later,
@@ -40,10 +51,12 @@ S the speed minimum = max over joints of FlightProfile.peak_rate / max speed):
   stance closed at its liftoff, B's half-open) and, with joints, the angles agree (exact
   roots of piecewise-linear angles, mod 360° on a rotary joint) at an A liftoff or touchdown,
   or anywhere when one of the two gaits holds the leg at one constant angle; without joints
-  the ends of each such overlap that are attained: the later touchdown, and A's liftoff when
-  B still holds the leg down. Instants where two moving stances cross mid-stance are valid
-  too (the checker accepts them) but §8.1 says the search does not try them: the property
-  leaves them out, and `test_crossings_mid_stance_check` shows one the checker accepts.
+  anywhere in each such overlap [lo, hi], as one flexible option (placed as above): lo the
+  later touchdown, hi A's liftoff when B still holds the leg down, else a tick T_B'/48000
+  before B's liftoff (the overlap is open there). Instants where two moving stances cross
+  mid-stance are valid too (the checker accepts them) but §8.1 says the search does not try
+  them: the property leaves them out, and `test_crossings_mid_stance_check` shows one the
+  checker accepts.
 
 Not enumerated (so never claimed): positive pauses of a leg standing at one angle (its start
 is free and the best one is not attained), pause ends after the first matching instant,
@@ -55,10 +68,13 @@ Every combination is checked exactly: each leg's up-time is a bit set over the e
 intervals (cut at every event, exact Fractions), and a combination is invalid when the legs
 of some minimal failing up-set (from `Evaluator(rule).holds` on every stance set) are all up
 in one interval. The rules generated are all monotone (asserted), which is what makes the
-truncations above (first touchdown at ratio 1, first angle match, attained ends) lossless.
-The brute force's best is then re-checked by `gaitdsl.stance.sweep` on stance pieces built
-from scratch, and written as a transition file (docs/language.md §8) that `gaitdsl.check`
-must accept.
+truncations above (first touchdown at ratio 1, first angle match) lossless. Where the search
+rounds a speed-limited flight up to a tick, the brute force takes a slightly longer floor
+(S·(1 + 10⁻⁶) + T_B'/48000) and, for the window, the latest start the search's own option
+could have (a standing leg lifting off the exact floor before a B touchdown), so every
+combination it keeps is one the search has too. The brute force's best is then re-checked
+by `gaitdsl.stance.sweep` on stance pieces built from scratch, and written as a transition
+file (docs/language.md §8) that `gaitdsl.check` must accept.
 """
 
 from __future__ import annotations
@@ -247,11 +263,30 @@ def _finish_speed(spec: Spec, tmp_path: Path) -> str:
 
 @dataclass
 class Opt:
+    """One way for one leg to switch. A flexible one (`flex`) is an instant switch anywhere in
+    [end, start] (start ≥ end, as the search writes it): the leg is down in both gaits there,
+    so the instant changes only the duration; it is placed at max(end, the transition's start)
+    and its switch starts then at max(end, s0). So for the transition's start s0 = min(starts)
+    it counts with `start` and for the switching window with `end`."""
+
     kind: str  # "flight" | "pause" | "lift" | "stand" (both gaits hold it down: instant, duration-neutral)
     start: F | None
     end: F | None
     ratio: F
     up: int = 0  # bit set over the shift's elementary intervals: where this leg is up
+    flex: bool = False
+    # the latest the search's own start for this option can be (its start rounded to a tick
+    # is at most this): what counts for the window (see `BruteForce.spread`)
+    late: F | None = None
+
+    def __post_init__(self):
+        if self.late is None:
+            self.late = self.end if self.flex else self.start
+
+    @property
+    def point(self) -> F | None:
+        """An instant of the switch that gives its up-set (any instant of a flexible one)."""
+        return self.end if self.flex else self.start
 
 
 @dataclass
@@ -340,7 +375,11 @@ class BruteForce:
         self.K = K
         self.TA = A.period
         self.TB, _ = matched_period(A, B, aA, aB, True)
-        self.window = self.K * self.TA
+        # every switch starts within K cycles of A of the transition's start (the earliest
+        # switch start): max(start) − min(start) < spread. By A's periodicity the start can be
+        # taken in [0, T_A), so options are generated over the window [0, (K + 1)·T_A)
+        self.spread = self.K * self.TA
+        self.window = (self.K + 1) * self.TA
         self.rule = choose_rule(aA, aB)
         ev = Evaluator(self.rule, robot.positions, robot.com)
         self.valid = [ev.holds(m) for m in range(1 << n)]
@@ -537,7 +576,7 @@ class BruteForce:
         downs = [td for td, _ in self._a_times(i, F(0), W) if self._in_window(td)] if kA == STEP else []
         b_td = [td for td, _ in self._b_times(i, shift, -TB, horizon)]
         joints = bool(self.joint)
-        cyc_a = [(self.A.offsets[i] + k) * TA for k in range(K)]  # starts of its A cycles, in the window
+        cyc_a = [(self.A.offsets[i] % 1 + k) * TA for k in range(K + 1)]  # starts of its A cycles, in the window
         # a standing leg whose stance angle varies can only leave or join it without a jump
         # where its angle is its cycle's start angle (where a retimed flight starts or ends)
         free_a = kA == STAND and self.const["A"][i]
@@ -567,9 +606,10 @@ class BruteForce:
                 floor = TB / 10000
             if free_a:  # lift off exactly the floor before a B touchdown (or cycle start)
                 for t2 in b_td:
+                    # (the search's own liftoff, its floor rounded up to a tick, is in [t1, t2 − exact])
                     t1 = t2 - floor
-                    if 0 <= t1 and t1 + (floor - exact) < W:
-                        out.append(Opt(kind, t1, t2, F(1)))
+                    if 0 <= t1 and t2 - exact < W:
+                        out.append(Opt(kind, t1, t2, F(1), late=t2 - exact))
             else:
                 for t1 in cyc_a:
                     out.append(Opt(kind, t1, next(t for t in b_td if t >= t1 + floor and t > t1), F(1)))
@@ -608,8 +648,12 @@ class BruteForce:
                     out.append(Opt("pause", t1, next(t for t in b_td if t > t1), F(1)))
         # zero-length switches
         if "zero" in self.families:
-            for t in self._zero_length(i, shift):
-                out.append(Opt("pause", t, t, F(1)))
+            if joints:
+                for t in self._zero_length(i, shift):
+                    out.append(Opt("pause", t, t, F(1)))
+            else:
+                for hi, lo in self._overlaps(i, shift):
+                    out.append(Opt("pause", hi, lo, F(1), flex=True))
         if kB == STAND and "stand-b" not in self.families:  # (for diagnosis only)
             out = [o for o in out if o.kind != "pause" or ((o.end - shift) / TB - self.B.offsets[i]).denominator == 1]
         return out
@@ -644,38 +688,51 @@ class BruteForce:
         return None
 
     def _zero_length(self, i: int, shift: F) -> list[F]:
+        """With joints: the instants where leg i may switch in stance at zero length."""
         kA, kB = self.kinds[i]
-        W = self.window
-        if self.joint:
-            ts = self._matches(self._Apieces[i], self._shifted("Bp", i, shift))
-            ts = [t for t in ts if self._in_window(t) and self._a_down(i, t) and self._b_down(i, t, shift)]
-            if "edge" not in self.families:
-                ts = [t for t in ts if not any(t == td for td, _ in self._b_times(i, shift, t, t))]
-            if "zero-any" not in self.families:
-                # the search tries A's events (where a pause starts) and every instant where a
-                # moving stance reaches the one angle the other gait holds the leg at, not two
-                # moving stances crossing mid-stance (docs/language.md §8.1)
-                fixed = (kA == STAND and self.const["A"][i]) or (kB == STAND and self.const["B"][i])
-                ts = [t for t in ts if fixed or self._a_event(i, t)]
-                if fixed and kA == STEP and "early" not in self.families:  # (diagnosis: A stances from t >= 0)
-                    ts = [t for t in ts if any(0 <= td <= t <= lo for td, lo in self._a_times(i, t, t))]
-                if not fixed and "multi" not in self.families:  # (diagnosis: as a pause would end)
-                    pts = self.points["A"][i]
-                    ts = [t for t in ts if self._first_match(i, shift, t, pts[-1][1] if kA == STEP and any(
-                        t == lo for _, lo in self._a_times(i, t, t)) else pts[0][1]) == t]
-            return ts
+        assert self.joint
+        ts = self._matches(self._Apieces[i], self._shifted("Bp", i, shift))
+        ts = [t for t in ts if self._in_window(t) and self._a_down(i, t) and self._b_down(i, t, shift)]
+        if "edge" not in self.families:
+            ts = [t for t in ts if not any(t == td for td, _ in self._b_times(i, shift, t, t))]
+        if "zero-any" not in self.families:
+            # the search tries A's events (where a pause starts) and every instant where a
+            # moving stance reaches the one angle the other gait holds the leg at, not two
+            # moving stances crossing mid-stance (docs/language.md §8.1)
+            fixed = (kA == STAND and self.const["A"][i]) or (kB == STAND and self.const["B"][i])
+            ts = [t for t in ts if fixed or self._a_event(i, t)]
+            if fixed and kA == STEP and "early" not in self.families:  # (diagnosis: A stances from t >= 0)
+                ts = [t for t in ts if any(0 <= td <= t <= lo for td, lo in self._a_times(i, t, t))]
+            if not fixed and "multi" not in self.families:  # (diagnosis: as a pause would end)
+                pts = self.points["A"][i]
+                ts = [t for t in ts if self._first_match(i, shift, t, pts[-1][1] if kA == STEP and any(
+                    t == lo for _, lo in self._a_times(i, t, t)) else pts[0][1]) == t]
+        return ts
+
+    def _overlaps(self, i: int, shift: F) -> list[tuple[F, F]]:
+        """On a robot without joints: (hi, lo), each stretch [lo, hi] of the window where
+        both gaits hold leg i down (A's stance closed at its liftoff, B's half-open: where
+        B's liftoff ends it, hi is a fine tick T_B'/48000 before, which is on the search's
+        grid of ticks and not after its own last instant)."""
+        kA, kB = self.kinds[i]
+        W, fine = self.window, self.TB / 48000
         out = set()
         a_st = self._a_times(i, -self.TA, W + self.TA) if kA == STEP else [(None, None)]
         b_st = self._b_times(i, shift, -self.TB, W + self.TB) if kB == STEP else [(None, None)]
         for ad, al in a_st:
             for bd, bl in b_st:
-                downs = [t for t in (ad, bd) if t is not None]
-                t = max(downs)
-                if (al is None or t <= al) and (bl is None or t < bl):
-                    out.add(t)  # the later touchdown
-                if al is not None and (bd is None or bd <= al) and (bl is None or al < bl) and (ad <= al):
-                    out.add(al)  # A's liftoff, B still down
-        return sorted(t for t in out if self._in_window(t))
+                lo = max(t for t in (ad, bd) if t is not None)  # the later touchdown
+                if not ((al is None or lo <= al) and (bl is None or lo < bl)):
+                    continue
+                if bl is not None and (al is None or bl <= al):
+                    hi = max(lo, bl - fine)
+                else:
+                    hi = al  # A's liftoff, B still down
+                lo = max(lo, F(0))
+                hi = max(lo, min(hi, W - fine))
+                if lo < W and (lo <= hi) and (al is None or lo <= al) and (bl is None or lo < bl):
+                    out.add((hi, lo))
+        return sorted(out, key=lambda x: x[1])
 
     # -- one shift: the elementary intervals and the combinations ---------------------
 
@@ -714,7 +771,7 @@ class BruteForce:
                 if o.kind == "stand":
                     o.up = 0
                     continue
-                before = (1 << idx[o.start]) - 1
+                before = (1 << idx[o.point]) - 1
                 after = cells & ~((1 << idx[o.end]) - 1)
                 o.up = (A_up[i] & before) | (B_up[i] & after) | (span(o.start, o.end) if o.kind != "pause" else 0)
 
@@ -726,6 +783,10 @@ class BruteForce:
                 continue
             self._bits(shift, opts)
             best = self._combinations(shift, opts, best)
+        if best is not None:  # flexible switches placed at max(their earliest instant, the start)
+            s0 = self.start(best)
+            best.opts = [Opt(o.kind, max(o.end, s0), max(o.end, s0), o.ratio, o.up) if o.flex else o
+                         for o in best.opts]
         return best
 
     def _combinations(self, shift: F, opts: list[list[Opt]], best: Best | None) -> Best | None:
@@ -744,11 +805,15 @@ class BruteForce:
         ups = [0] * n
         chosen: list[Opt | None] = [None] * n
         state = {"best": best}
+        spread = self.spread
 
-        def rec(k, lo, hi, r):
+        # lo, hi: the earliest start and latest end so far (a flexible switch counts as
+        # start ≥ end, so hi − lo is a lower bound on the duration, which is ≥ 0); late: the
+        # latest start so far, which must stay within `spread` of the earliest
+        def rec(k, lo, hi, late, r):
             b = state["best"]
             if k == n:
-                dur = hi - lo if lo is not None else F(0)
+                dur = max(hi - lo, F(0)) if lo is not None else F(0)
                 if b is None or (r, -dur) > (b.ratio, -b.duration):
                     state["best"] = Best(r, dur, shift, list(chosen))
                 return
@@ -758,10 +823,13 @@ class BruteForce:
                 if b is not None and min(r2, ub[k + 1]) < b.ratio:
                     continue
                 if o.start is None:
-                    lo2, hi2 = lo, hi
+                    lo2, hi2, late2 = lo, hi, late
                 else:
                     lo2 = o.start if lo is None else min(lo, o.start)
                     hi2 = o.end if hi is None else max(hi, o.end)
+                    late2 = o.late if late is None else max(late, o.late)
+                    if late2 - lo2 >= spread:
+                        continue
                 if b is not None and min(r2, ub[k + 1]) == b.ratio and lo2 is not None and hi2 - lo2 >= b.duration:
                     continue
                 ups[leg] = o.up
@@ -775,10 +843,10 @@ class BruteForce:
                         break
                 if ok:
                     chosen[leg] = o
-                    rec(k + 1, lo2, hi2, r2)
+                    rec(k + 1, lo2, hi2, late2, r2)
                     b = state["best"]
 
-        rec(0, None, None, F(1))
+        rec(0, None, None, None, F(1))
         return state["best"]
 
     # -- the best, independently re-checked and written as a transition -------------
