@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -27,10 +28,11 @@ def _ratio_bound(opts: list[list[LegOption]]) -> int:
     return min(max(o.ratio for o in leg) for leg in opts)
 
 
-def _min_window(opts: list[list[LegOption]], threshold: int) -> int | None:
+def _min_window(opts: list[list[LegOption]], threshold: int, first_before: int) -> int | None:
     """The shortest duration (max end − min start) of any combination of options whose
-    ratios are all ≥ threshold, validity aside: a lower bound on what this shift can give.
-    None when some leg has no such option."""
+    ratios are all ≥ threshold and whose first start is before `first_before` (A's period:
+    `_Problem.span`), validity aside: a lower bound on what this shift can give. None when
+    some leg has no such option."""
     legs = []
     for leg in opts:
         kept = sorted((o.start, o.end) for o in leg if o.ratio >= threshold)
@@ -41,7 +43,7 @@ def _min_window(opts: list[list[LegOption]], threshold: int) -> int | None:
         for k in range(len(kept) - 2, -1, -1):
             suffix_min_end[k] = min(suffix_min_end[k], suffix_min_end[k + 1])
         legs.append((starts, suffix_min_end))
-    cap = min(starts[-1] for starts, _ in legs)  # the first start can be no later than this
+    cap = min(min(starts[-1] for starts, _ in legs), first_before - 1)  # the first start can be no later
     best = None
     for s in sorted({s for starts, _ in legs for s in starts}):
         if s > cap:
@@ -56,27 +58,26 @@ def _mask_dtype(n: int):
     return np.uint8 if n <= 8 else np.uint16 if n <= 16 else np.uint32 if n <= 32 else np.uint64
 
 
-def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[LegOption]],
-                    explain: bool = False, window: int | None = None):
-    """Best (ratio, -duration, shift, options, start) at this shift, and a near miss.
+class _OverBudget(Exception):
+    """One shift's exact enumeration needs more work than its budget."""
 
-    `window` is `_min_window(opts, _ratio_bound(opts))` when the caller has it."""
-    if any(not o for o in opts):
-        return None, None
-    ub = _ratio_bound(opts)
-    if not explain and best is not None:
-        if ub < best[0]:
-            return None, None
-        if ub == best[0]:
-            w = window if window is not None else _min_window(opts, ub)
-            if w is None or -w <= best[1]:
-                return None, None
-            # only combinations at the best ratio and shorter than the best can improve it
-            opts = [[o for o in leg if o.ratio >= ub and o.end - o.start < -best[1]] for leg in opts]
-        else:
-            opts = [[o for o in leg if o.ratio >= best[0]] for leg in opts]
-        if any(not o for o in opts):
-            return None, None
+
+ENUM_BUDGET = 40_000_000  # cells (rows × intervals) one shift's enumeration may touch before the solver takes over
+ENUM_BUDGET_ALONE = 400_000_000  # the same without the solver; beyond it the shift is not proven
+
+
+class _Grid(NamedTuple):
+    """One shift's elementary intervals: `bits[i]` is [options of leg i, E] stance masks of
+    leg i alone (bit i set where it is down) over the E intervals of `grid` (ticks)."""
+
+    grid: list[int]
+    bits: list[np.ndarray]
+    b_pieces: list[list[tuple[int, int]]]
+    end: int
+    dtype: type
+
+
+def _shift_grid(p: _Problem, shift: int, opts: list[list[LegOption]]) -> _Grid:
     n = p.n
     # at least one tick, so that a transition of instant switches at t = 0 is checked on B's stance after them
     if p.special:
@@ -104,203 +105,327 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
     cols = np.arange(E)
     dtype = _mask_dtype(n)
 
-    def indicator(pieces):
-        v = np.zeros(E, dtype=bool)
-        for a, b in pieces:
-            if a < end:
-                v[index[a]:index[min(b, end)]] = True
-        return v
+    def indicators(pieces_per_leg) -> np.ndarray:
+        """[legs, E]: is each leg down on each interval, from its (start, end) pieces."""
+        marks = np.zeros((n, E + 1), dtype=np.int64)
+        for i, pieces in enumerate(pieces_per_leg):
+            for a, b in pieces:
+                if a < end:
+                    marks[i, index[a]] += 1
+                    marks[i, index[min(b, end)]] -= 1
+        return np.cumsum(marks, axis=1)[:, :E] > 0
 
-    # bits[i]: [options of leg i, E] stance masks of leg i alone (bit i set where it is down)
-    bits = []
-    for i in range(n):
-        if p.stand[i]:  # held down by both gaits: down throughout
-            down = np.ones((len(opts[i]), E), dtype=bool)
-            bits.append(down.astype(dtype) << dtype(i) if i else down.astype(dtype))
-            continue
-        A_ind, B_ind = indicator(p.a_pieces[i]), indicator(b_pieces[i])
-        # (a flexible instant switch, start > end, is down over [end, start] whenever it happens)
-        k1 = np.array([index[o.start if o.start <= o.end else o.end] for o in opts[i]])[:, None]
-        k2 = np.array([index[o.end if o.start <= o.end else o.start] for o in opts[i]])[:, None]
-        pause = np.array([o.pause for o in opts[i]])[:, None]
-        down = np.where(cols < k1, A_ind, np.where(cols < k2, pause, B_ind))
-        bits.append(down.astype(dtype) << dtype(i) if i else down.astype(dtype))
-    full = (1 << n) - 1
+    A_all, B_all = indicators(p.a_pieces), indicators(b_pieces)
+    flat = [o for leg in opts for o in leg]
+    sizes = [len(leg) for leg in opts]
+    leg_of = np.repeat(np.arange(n), sizes)
+    # (a flexible instant switch, start > end, is down over [end, start] whenever it happens;
+    # a leg both gaits hold down is down throughout)
+    k1 = np.fromiter((index[o.end if o.start > o.end else o.start] if not o.stand else E for o in flat),
+                     dtype=np.int64, count=len(flat))[:, None]
+    k2 = np.fromiter((index[o.start if o.start > o.end else o.end] if not o.stand else E for o in flat),
+                     dtype=np.int64, count=len(flat))[:, None]
+    pause = np.fromiter((o.pause or o.stand for o in flat), dtype=bool, count=len(flat))[:, None]
+    stand = np.array(p.stand, dtype=bool)[leg_of][:, None]
+    down = np.where(stand, True, np.where(cols < k1, A_all[leg_of], np.where(cols < k2, pause, B_all[leg_of])))
+    every = down.astype(dtype) << leg_of.astype(dtype)[:, None]
+    heads = np.concatenate([[0], np.cumsum(sizes)]).tolist()
+    bits = [every[heads[i]:heads[i + 1]] for i in range(n)]
+    return _Grid(grid, bits, b_pieces, end, dtype)
 
-    rank = {r: k for k, r in enumerate(sorted({o.ratio for leg in opts for o in leg}))}
-    leg_ranks = [np.array([rank[o.ratio] for o in leg]) for leg in opts]
 
-    pauses = [np.array([o.pause for o in leg], dtype=bool) for leg in opts] if p.special else None
-    starts = [np.array([o.start for o in leg], dtype=object) for leg in opts]
-    ends = [np.array([o.end for o in leg], dtype=object) for leg in opts]
-    small = end < 2 ** 62 and p.big < 2 ** 62  # ticks fit int64, so durations can prune the enumeration
-    if small:
-        starts = [s.astype(np.int64) for s in starts]
-        ends = [e.astype(np.int64) for e in ends]
+class _Best(NamedTuple):
+    """The best combination an enumeration has seen: its duration (ticks), pauses, choice."""
 
-    def feasible(threshold: int):
-        """Every valid combination with all ratios ≥ threshold, as [rows, legs] option
-        indices; at the best ratio found so far, only those shorter than its duration."""
-        t = rank[threshold]
-        cap = -best[1] if best is not None and not explain and threshold == best[0] and small else None
-        allowed = []
-        for i in range(n):
-            keep_leg = leg_ranks[i] >= t
-            if cap is not None:
-                keep_leg &= ends[i] - starts[i] < cap
-            idx = np.nonzero(keep_leg)[0]
-            if p.monotone and len(idx) > 1:
-                seen, keep = set(), []
-                for k in idx.tolist():  # per liftoff, the earliest qualifying touchdown dominates
-                    o = opts[i][k]
-                    key = (o.pause, o.start)
-                    if o.start > o.end or key not in seen:  # (a flexible switch is its own option)
-                        seen.add(key)
-                        keep.append(k)
-                idx = np.array(keep)
-                if p.special and small and not p.order and len(idx) > 1:  # (instant switches add options)
-                    idx = _undominated(idx, bits[i], leg_ranks[i], starts[i], ends[i], pauses[i])
-            if not len(idx):
-                return None
-            allowed.append(idx)
-        if p.monotone and math.prod(len(a) for a in allowed) > FORWARD_CHECK_MIN:
+    duration: int
+    pauses: int
+    choice: np.ndarray  # option index per leg
+
+
+class _Enumeration:
+    """Every combination of the legs' options at one shift, exactly: leg by leg, partial
+    combinations are cut as soon as they fail, outlast the best or spread their starts over
+    `span` or more; where the rows would exceed the memory bound they are taken in chunks,
+    depth first, so nothing is left unseen (`truncate` instead keeps the shortest rows: the
+    fallback once the work budget is spent, which is then not proven)."""
+
+    def __init__(self, p: _Problem, opts: list[list[LegOption]], g: _Grid, best: tuple | None, explain: bool,
+                 budget: int):
+        self.p, self.opts, self.g = p, opts, g
+        self.E = len(g.grid) - 1
+        flat = [o for leg in opts for o in leg]
+        sizes = [len(leg) for leg in opts]
+        self.offset = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        self.cuts = np.cumsum(sizes)[:-1]
+        # every option of every leg, leg after leg: `F_*[k]` of flat option k
+        self.F_leg = np.repeat(np.arange(p.n), sizes)
+        self.rank = {r: k for k, r in enumerate(sorted({o.ratio for o in flat}))}
+        self.F_rank = np.fromiter((self.rank[o.ratio] for o in flat), dtype=np.int64, count=len(flat))
+        self.F_pause = np.fromiter((o.pause for o in flat), dtype=np.int64, count=len(flat))
+        self.F_flex = np.fromiter((o.start > o.end for o in flat), dtype=bool, count=len(flat))
+        # ticks fit int64 (else exact Python ints in object arrays, slower)
+        self.small = g.end < 2 ** 62 and p.big < 2 ** 62
+        if self.small:
+            self.F_start = np.fromiter((o.start for o in flat), dtype=np.int64, count=len(flat))
+            self.F_end = np.fromiter((o.end for o in flat), dtype=np.int64, count=len(flat))
+        else:
+            self.F_start = np.array([o.start for o in flat] + [None], dtype=object)[:-1]
+            self.F_end = np.array([o.end for o in flat] + [None], dtype=object)[:-1]
+        # the earliest instant each switch can take (a flexible one's is its `end`): with the
+        # transition's start (min of `starts`) it spans less than `p.span`
+        self.F_first = np.where(self.F_flex, self.F_end, self.F_start)
+        self.F_bits = np.concatenate(g.bits) if flat else np.zeros((0, self.E), dtype=g.dtype)
+        bounds = list(zip(self.offset.tolist(), (self.offset + sizes).tolist()))
+        split = lambda x: [x[a:b] for a, b in bounds]  # noqa: E731
+        self.leg_ranks, self.pauses = split(self.F_rank), split(self.F_pause)
+        self.starts, self.ends, self.firsts = split(self.F_start), split(self.F_end), split(self.F_first)
+        self.cap = -best[1] if best is not None and not explain else None  # strictly shorter, at best's ratio
+        self.cap_ratio = best[0] if self.cap is not None else None
+        self.truncate = False
+        self.work = 0
+        self.budget = budget if self.small else budget // 8  # (Python ints cost about 8 times as much)
+        self.bound = max(1000, _problem.MAX_CELLS // max(self.E, 1))
+        self.local: _Best | None = None
+        self.memo: dict[int, _Best | None] = {}
+
+    def allowed(self, threshold: int, cap) -> list[np.ndarray] | None:
+        """Per leg, the options that can take part at this threshold (ratio ≥ it; shorter
+        than `cap`; for a monotone rule without the dominated ones, and forward checked)."""
+        p, n = self.p, self.p.n
+        keep = self.F_rank >= self.rank[threshold]
+        if cap is not None:
+            keep &= (self.F_end - self.F_start < cap).astype(bool)
+        if p.monotone:
+            # per leg and liftoff, the earliest qualifying touchdown dominates (options come in
+            # order of touchdown); a flexible switch is its own option
+            cand = np.nonzero(keep & ~self.F_flex)[0]
+            if len(cand) > 1:
+                leg, pz, st = self.F_leg[cand], self.F_pause[cand], self.F_start[cand]
+                order = np.lexsort((cand, st, pz, leg)) if self.small else np.array(
+                    sorted(range(len(cand)), key=lambda k: (leg[k], pz[k], st[k], cand[k])), dtype=np.int64)
+                ls, ps, ss = leg[order], pz[order], st[order]
+                dup = np.zeros(len(order), dtype=bool)
+                dup[1:] = (ls[1:] == ls[:-1]) & (ps[1:] == ps[:-1]) & (ss[1:] == ss[:-1]).astype(bool)
+                keep[cand[order[dup]]] = False
+            if p.special and self.small and not p.order:  # (instant switches add options)
+                for i in range(n):
+                    idx = np.nonzero(keep[self.offset[i]:self.offset[i] + len(self.opts[i])])[0]
+                    if len(idx) > 1:
+                        und = _undominated(idx, self.g.bits[i], self.leg_ranks[i], self.starts[i], self.ends[i],
+                                           self.pauses[i].astype(bool), self.firsts[i])
+                        drop = np.setdiff1d(idx, und)
+                        keep[self.offset[i] + drop] = False
+        counts = np.bincount(self.F_leg[keep], minlength=n)
+        if not counts.all():
+            return None
+        if p.monotone and math.prod(counts.tolist()) > FORWARD_CHECK_MIN:
             # forward checking: drop an option when, even with every other leg at its most
             # supportive (the union of its remaining options), some instant fails; repeat
             # until nothing changes
             while True:
-                unions = np.stack([np.bitwise_or.reduce(bits[i][allowed[i]], axis=0) for i in range(n)])
+                idx = np.nonzero(keep)[0]
+                heads = np.concatenate([[0], np.cumsum(counts)[:-1]])
+                unions = np.bitwise_or.reduceat(self.F_bits[idx], heads, axis=0)
                 before = np.zeros_like(unions)
                 after = np.zeros_like(unions)
                 before[1:] = np.bitwise_or.accumulate(unions[:-1], axis=0)
                 after[:-1] = np.bitwise_or.accumulate(unions[:0:-1], axis=0)[::-1]
                 others = before | after
-                rows = np.concatenate([bits[i][allowed[i]] | others[i] for i in range(n)])
-                ok = _valid_rows(p, rows)
+                ok = _valid_rows(p, self.F_bits[idx] | others[self.F_leg[idx]])
                 if ok.all():
                     break
-                cut = np.cumsum([len(a) for a in allowed])[:-1]
-                allowed = [a[k] for a, k in zip(allowed, np.split(ok, cut))]
-                if not all(len(a) for a in allowed):
+                keep[idx[~ok]] = False
+                counts = np.bincount(self.F_leg[keep], minlength=n)
+                if not counts.all():
                     return None
-        # one row per partial combination: its stance masks, its choice (option index per leg
-        # so far) and, when durations prune, its span
-        masks = np.zeros((1, E), dtype=dtype)
-        choice = np.zeros((1, 0), dtype=np.int64)
-        bound = max(1000, _problem.MAX_CELLS // max(E, 1))
-        span = (np.full(1, np.iinfo(np.int64).max), np.full(1, np.iinfo(np.int64).min)) if cap is not None else None
-        for i in range(n):
-            m = len(allowed[i])
-            if len(masks) * m > bound:  # never build more than the bound holds (the rest is not seen)
-                cut = max(1, bound // m)
-                masks, choice = masks[:cut], choice[:cut]
-                if span is not None:
-                    span = (span[0][:cut], span[1][:cut])
-            masks = (masks[:, None, :] | bits[i][allowed[i]][None, :, :]).reshape(-1, E)
-            choice = np.concatenate([np.repeat(choice, m, axis=0), np.tile(allowed[i], len(choice))[:, None]], axis=1)
-            ok = None
-            if span is not None:  # a partial combination only gets longer
-                span = (np.minimum(span[0][:, None], starts[i][allowed[i]][None, :]).reshape(-1),
-                        np.maximum(span[1][:, None], ends[i][allowed[i]][None, :]).reshape(-1))
-                ok = span[1] - span[0] < cap
-            if p.monotone and i < n - 1:
-                rest = dtype(full ^ ((1 << (i + 1)) - 1))
-                v = _valid_rows(p, masks | rest)
-                ok = v if ok is None else ok & v
-            # keep the rows that can still succeed, at most `bound` of them (memory: the rest
-            # of this enumeration is then not seen)
-            keep = (np.nonzero(ok)[0] if ok is not None else np.arange(len(masks)))[:bound]
-            if not len(keep):
-                return None
-            masks, choice = masks[keep], choice[keep]
-            if span is not None:
-                span = (span[0][keep], span[1][keep])
-        choice = choice[_valid_rows(p, masks)]
-        if not len(choice):
-            return None
-        if p.order:
-            choice = choice[_order_ok(p, opts, choice)]
-            if not len(choice):
-                return None
-        return choice
+        idx = np.nonzero(keep)[0]
+        return [part - self.offset[i] for i, part in enumerate(np.split(idx, np.cumsum(counts)[:-1]))]
 
-    ratios = sorted({o.ratio for leg in opts for o in leg if o.ratio <= ub}, reverse=True)
-    if best is not None and not explain:
-        ratios = [r for r in ratios if r >= best[0]]
-    if not ratios:
-        return None, None
-    found = None
-    if p.monotone:
-        # the bound first: it is the answer for most pairs
-        first = feasible(ratios[0])
-        if first is not None:
-            found = (ratios[0], first)
+    def best_at(self, threshold: int) -> _Best | None:
+        """The best valid combination (shortest, then fewest pauses, then first in option
+        order) with every ratio ≥ threshold; at the best ratio found so far, only one shorter
+        than its duration."""
+        if threshold in self.memo:
+            return self.memo[threshold]
+        self.memo[threshold] = self._best_at(threshold)
+        return self.memo[threshold]
+
+    def _best_at(self, threshold: int) -> _Best | None:
+        cap = self.cap if threshold == self.cap_ratio else None
+        allowed = self.allowed(threshold, cap)
+        if allowed is None:
+            return None
+        self.local = None
+        dt = np.int64 if self.small else object
+        big = self.p.big
+        one = lambda v: np.array([v], dtype=object).astype(dt)  # noqa: E731
+        self._extend(0, allowed, np.zeros((1, self.E), dtype=self.g.dtype), np.zeros((1, 0), dtype=np.int64),
+                     one(big), one(-big), one(-big), np.zeros(1, dtype=np.int64), cap)
+        return self.local
+
+    def _extend(self, i, allowed, masks, choice, s_lo, e_hi, a_hi, pz, cap) -> None:
+        p = self.p
+        n, E = p.n, self.E
+        al = allowed[i]
+        m, rows = len(al), len(masks)
+        if rows * m > self.bound:
+            step = max(1, self.bound // m)
+            if not self.truncate:  # depth first, a chunk at a time, in order
+                for k in range(0, rows, step):
+                    sl = slice(k, k + step)
+                    self._extend(i, allowed, masks[sl], choice[sl], s_lo[sl], e_hi[sl], a_hi[sl], pz[sl], cap)
+                return
+            keep = np.argsort(e_hi - s_lo, kind="stable")[:step] if self.small else np.arange(step)
+            masks, choice, s_lo, e_hi, a_hi, pz = (x[keep] for x in (masks, choice, s_lo, e_hi, a_hi, pz))
+            rows = len(masks)
+        self.work += rows * m * max(E, 1)
+        if not self.truncate and self.work > self.budget:
+            raise _OverBudget
+        masks = (masks[:, None, :] | self.g.bits[i][al][None, :, :]).reshape(-1, E)
+        choice = np.concatenate([np.repeat(choice, m, axis=0), np.tile(al, rows)[:, None]], axis=1)
+        s_lo = np.minimum(s_lo[:, None], self.starts[i][al][None, :]).reshape(-1)
+        e_hi = np.maximum(e_hi[:, None], self.ends[i][al][None, :]).reshape(-1)
+        a_hi = np.maximum(a_hi[:, None], self.firsts[i][al][None, :]).reshape(-1)
+        pz = (pz[:, None] + self.pauses[i][al][None, :]).reshape(-1)
+        ok = (a_hi - s_lo < p.span).astype(bool)
+        length = e_hi - s_lo  # (a partial combination only gets longer)
+        if cap is not None:
+            ok &= (length < cap).astype(bool)
+        if self.local is not None:
+            ok &= (length <= self.local.duration).astype(bool)
+        last = i == n - 1
+        if p.monotone and not last:
+            rest = self.g.dtype(((1 << n) - 1) ^ ((1 << (i + 1)) - 1))
+            ok &= _valid_rows(p, masks | rest)
+        elif last:
+            # the transition starts in A's first cycle: any later start is the same
+            # transition at another shift (A repeats), which the candidates hold
+            ok &= (s_lo < p.tA).astype(bool) & _valid_rows(p, masks)
+        keep = np.nonzero(ok)[0]
+        if not len(keep):
+            return
+        if last and p.order:
+            keep = keep[_order_ok(p, self.starts, choice[keep])]
+            if not len(keep):
+                return
+        if not last:
+            self._extend(i + 1, allowed, masks[keep], choice[keep], s_lo[keep], e_hi[keep], a_hi[keep], pz[keep],
+                         cap)
+            return
+        dur = np.maximum(length[keep], 0)  # instant switches only: 0
+        if self.small:
+            k = keep[np.lexsort((pz[keep], dur.astype(np.int64)))[0]]  # stable: ties keep row order
         else:
-            # then the highest feasible ratio above the best so far, by bisection (a higher
-            # threshold only removes options); last, the best's own ratio, where only
-            # shorter combinations count
-            upper = [r for r in ratios[1:] if best is None or explain or r > best[0]]
-            if upper and (last := feasible(upper[-1])) is not None:
-                lo, hi = 0, len(upper) - 1
-                while lo < hi:
-                    mid = (lo + hi) // 2
-                    c = feasible(upper[mid])
-                    if c is not None:
-                        hi, last = mid, c
-                    else:
-                        lo = mid + 1
-                found = (upper[lo], last)
-            elif len(upper) < len(ratios) - 1 and (c := feasible(ratios[-1])) is not None:
-                found = (ratios[-1], c)
-            else:
-                return None, _near_miss(p, opts, b_pieces, end) if explain else None
-    else:
-        for r in ratios:
-            c = feasible(r)
-            if c is not None:
-                found = (r, c)
-                break
-        if found is None:
-            return None, _near_miss(p, opts, b_pieces, end) if explain else None
-    _, choices = found
-    # lexicographic best: highest min ratio, then shortest duration, then fewest pauses
-    cols_rank, cols_start, cols_end, cols_pause = [], [], [], []
-    for i in range(n):
-        col = choices[:, i]
-        cols_rank.append(leg_ranks[i][col])
-        cols_start.append(starts[i][col])
-        cols_end.append(ends[i][col])
-        cols_pause.append(np.array([o.pause for o in opts[i]])[col])
-    min_rank = np.min(np.stack(cols_rank), axis=0)
-    start = np.min(np.stack(cols_start), axis=0)
-    duration = np.maximum(np.max(np.stack(cols_end), axis=0) - start, 0)  # instant switches only: 0
-    pauses = np.sum(np.stack(cols_pause), axis=0)
-    top = min_rank == min_rank.max()
-    cand = np.nonzero(top)[0]
-    dur = duration[cand]
-    if max(abs(int(x)) for x in (dur.max(), dur.min())) < 2 ** 62:
-        row = cand[np.lexsort((pauses[cand], dur.astype(np.int64)))[0]]  # stable: ties keep row order
-    else:
-        row = min(cand, key=lambda r: (duration[r], pauses[r], r))
-    sel = [opts[i][int(k)] for i, k in enumerate(choices[row])]
+            k = min(keep.tolist(), key=lambda r: (max(length[r], 0), pz[r], r))
+        cand = _Best(max(int(length[k]), 0), int(pz[k]), choice[k])
+        if self.local is None or (cand.duration, cand.pauses) < (self.local.duration, self.local.pauses):
+            self.local = cand
+
+
+def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[LegOption]],
+                    explain: bool = False, window: int | None = None):
+    """Best (ratio, -duration, shift, options, start) at this shift, and a near miss.
+
+    Exact: the enumeration, or where it would need more than its work budget the solver
+    (`solver.py`); without the solver the shift is searched as far as the budget goes and
+    `p.unproven` counts it. `window` is `_min_window(opts, _ratio_bound(opts))` when the
+    caller has it."""
+    if any(not o for o in opts):
+        return None, None
+    ub = _ratio_bound(opts)
+    if not explain and best is not None:
+        if ub < best[0]:
+            return None, None
+        if ub == best[0]:
+            w = window if window is not None else _min_window(opts, ub, p.tA)
+            if w is None or -w <= best[1]:
+                return None, None
+            # only combinations at the best ratio and shorter than the best can improve it
+            opts = [[o for o in leg if o.ratio >= ub and o.end - o.start < -best[1]] for leg in opts]
+        else:
+            opts = [[o for o in leg if o.ratio >= best[0]] for leg in opts]
+        if any(not o for o in opts):
+            return None, None
+    g = _shift_grid(p, shift, opts)
+    enum = _Enumeration(p, opts, g, best, explain, ENUM_BUDGET)
+    try:
+        found = _ratio_search(p, opts, enum, ub, best, explain)
+    except _OverBudget:
+        from . import solver  # (imported only here: OR-Tools takes a while to load)
+
+        if not explain and solver.available(p, g):
+            return solver.solve_shift(p, shift, best, opts, g), None
+        enum = _Enumeration(p, opts, g, best, explain, ENUM_BUDGET_ALONE)
+        try:
+            found = _ratio_search(p, opts, enum, ub, best, explain)
+        except _OverBudget:
+            p.unproven += 1
+            enum.truncate = True
+            enum.memo.clear()
+            found = _ratio_search(p, opts, enum, ub, best, explain)
+    if found is None:
+        return None, _near_miss(p, opts, g.b_pieces, g.end) if explain else None
+    sel = [opts[i][int(k)] for i, k in enumerate(found.choice)]
     ratio = min(o.ratio for o in sel)
     first = min(o.start for o in sel)
     return (ratio, -max(max(o.end for o in sel) - first, 0), shift, sel, first), None
 
 
+def _ratio_search(p: _Problem, opts, enum: _Enumeration, ub: int, best: tuple | None, explain: bool) -> _Best | None:
+    """The best combination at the highest feasible min ratio (lexicographic: ratio, then
+    duration, then pauses)."""
+    ratios = sorted({o.ratio for leg in opts for o in leg if o.ratio <= ub}, reverse=True)
+    if best is not None and not explain:
+        ratios = [r for r in ratios if r >= best[0]]
+    if not ratios:
+        return None
+    if not p.monotone:
+        for r in ratios:
+            c = enum.best_at(r)
+            if c is not None:
+                return c
+        return None
+    upper = [r for r in ratios[1:] if best is None or explain or r > best[0]]
+    if best is not None and not explain and len(upper) > 1 and enum.best_at(upper[-1]) is None:
+        # nothing above the best ratio so far (a higher threshold only removes options):
+        # only a shorter combination at the best's own ratio can improve on it
+        return enum.best_at(ratios[-1]) if len(upper) < len(ratios) - 1 else None
+    # the bound first: it is the answer for most pairs
+    first = enum.best_at(ratios[0])
+    if first is not None:
+        return first
+    # then the highest feasible ratio above the best so far, by bisection; last, the best's
+    # own ratio, where only shorter combinations count
+    if upper and (last := enum.best_at(upper[-1])) is not None:
+        lo, hi = 0, len(upper) - 1
+        while lo < hi:
+            mid = (lo + hi) // 2
+            c = enum.best_at(upper[mid])
+            if c is not None:
+                hi, last = mid, c
+            else:
+                lo = mid + 1
+        return last
+    if len(upper) < len(ratios) - 1:
+        return enum.best_at(ratios[-1])
+    return None
+
+
 def _undominated(idx: np.ndarray, bits: np.ndarray, ranks: np.ndarray, starts: np.ndarray, ends: np.ndarray,
-                 pauses: np.ndarray) -> np.ndarray:
+                 pauses: np.ndarray, firsts: np.ndarray) -> np.ndarray:
     """The options of `idx` (one leg's) that no other dominates, for a monotone rule.
 
     Option x dominates y when the leg is down under y only where it is also down under x
     (so every combination valid with y is valid with x), x's ratio is no lower, x adds no
     more to the span (start no earlier, end no later; a flexible switch's start = hi and
-    end = lo compare the same way), and x pauses no more. Among equals the first is kept."""
+    end = lo compare the same way) nor to the spread of starts (its earliest instant no
+    later), and x pauses no more. Among equals the first is kept."""
     down = bits[idx] != 0
     m = len(idx)
     sub = ~np.any(down[None, :, :] & ~down[:, None, :], axis=2)  # sub[x, y]: y's stance within x's
-    r, s, e, pz = ranks[idx], starts[idx], ends[idx], pauses[idx]
+    r, s, e, pz, f = ranks[idx], starts[idx], ends[idx], pauses[idx], firsts[idx]
     dom = sub & (r[:, None] >= r[None, :]) & (s[:, None] >= s[None, :]) & (e[:, None] <= e[None, :]) & (
-        pz[:, None] <= pz[None, :])
+        pz[:, None] <= pz[None, :]) & (f[:, None] <= f[None, :])
     np.fill_diagonal(dom, False)
     order = np.arange(m)
     strict = dom & (~dom.T | (order[:, None] < order[None, :]))
@@ -360,13 +485,16 @@ def _rule_array(rule: Rule, masks: np.ndarray) -> np.ndarray | None:
     return np.ones(masks.shape, dtype=bool)  # always
 
 
-def _order_ok(p: _Problem, opts, choice: np.ndarray) -> np.ndarray:
-    starts = np.stack([np.array([float(o.start) for o in opts[i]])[choice[:, i]] for i in range(p.n)], axis=1)
-    stand = np.array(p.stand)[None, :]  # legs both gaits hold down switch at no particular instant
-    late, early = np.where(stand, -np.inf, starts), np.where(stand, np.inf, starts)
+def _order_ok(p: _Problem, starts: list[np.ndarray], choice: np.ndarray) -> np.ndarray:
+    """Per row of option choices: do the `--order` groups start their switches in order?
+    (Exact: ticks as int64 or Python ints, never floats, which overflow on long ticks.)"""
     ok = np.ones(len(choice), dtype=bool)
     for g1, g2 in zip(p.order, p.order[1:]):
-        ok &= late[:, g1].max(axis=1) <= early[:, g2].min(axis=1)
+        # legs both gaits hold down switch at no particular instant: they bind no group
+        late = [starts[i][choice[:, i]] for i in g1 if not p.stand[i]]
+        early = [starts[i][choice[:, i]] for i in g2 if not p.stand[i]]
+        if late and early:
+            ok &= (np.max(np.stack(late), axis=0) <= np.min(np.stack(early), axis=0)).astype(bool)
     return ok
 
 

@@ -76,6 +76,9 @@ class Found:
     simple: bool = False
     notes: list[str] = field(default_factory=list)
     rule: Rule | None = None  # the rule it was checked against (written as its `valid when`)
+    # False when some shift's problem was not solved to the end (a work budget ran out without
+    # the solver, or numbers too long for it): the result is valid but may not be the best
+    proven_optimal: bool = True
 
 
 def is_monotone(rule: Rule) -> bool:
@@ -251,7 +254,12 @@ class _Problem:
         self.robot: Robot = A.robot
         n = self.n = len(self.robot.legs)
         self.TA, self.TB = TA, TB = A.period, TB
-        self.K = K = max_cycles
+        self.K = max_cycles
+        # switches start within K cycles of A from the transition's start (docs/language.md
+        # §8.2), so the answer does not depend on where A's phase 0 is: by A's periodicity
+        # the start can be taken in A's first cycle, so options are generated over K + 1
+        # cycles and combinations keep max(start) − min(start) < `span`
+        K = max_cycles + 1
         joints = self.robot.joints
         self.jointless = not joints
         have_curves = bool(aA.curves) and bool(aB.curves)
@@ -261,6 +269,7 @@ class _Problem:
         self.monotone = is_monotone(rule)
         self.ev = Evaluator(rule, self.robot.positions, self.robot.com)
         self.valid_cache: dict[int, bool] = {}
+        self.unproven = 0  # shifts whose problem was not solved to the end (docs/language.md §8.2)
         self.lut = (np.array([self.ev.holds(m) for m in range(1 << n)], dtype=bool)
                     if n <= LUT_LEGS else None)
         dA, dB = A.duties, B.duties
@@ -335,7 +344,8 @@ class _Problem:
         self.Q = Q
         tick = lambda x: int(x * Q)  # exact: Q clears every denominator above
         self.tA, self.tB = tick(TA), tick(TB)
-        self.window = K * self.tA  # switches start in [0, window)
+        self.window = K * self.tA  # switch options start in [0, window)
+        self.span = self.K * self.tA  # and a combination's starts lie within less than this
         self.horizon = tick((K + 2) * TA) + 2 * self.tB
         self.big = 4 * (self.horizon + 3 * self.tB + self.window) + 4  # beyond every instant (LegOption.stand)
         self.min_flight = [math.ceil(x * Q) for x in _min_flight_times(aA, aB, TB)]
@@ -498,12 +508,18 @@ class _Problem:
                     cands.add((t1 - u - td + 1) % tB)
         if self.special:
             # (0 and the window's end too: a moving switch instant enters or leaves the window there)
-            fixed = set(self.a_events) | {0, self.window - 1, self.window}
+            # (and A's first cycle's end, where the transition's start must be: `span`)
+            fixed = set(self.a_events) | {0, self.window - 1, self.window, self.tA - 1, self.tA}
             for i in range(self.n):
                 fixed.update(starts[i])
                 fixed.update(self.land_ticks[i])
                 if self.land_mode[i] == "free":
                     fixed.update(t1 + self.floor[i] for t1 in self.liftoffs[i])
+            if any(m == "join" for m in self.lift_mode) or any(self.stay_ticks) or any(self.contact_switch):
+                # a switch start that moves with the shift crosses `span` after (or before) a
+                # fixed one: the combination's starts then enter or leave the allowed spread
+                for t in {t for i in range(self.n) for t in starts[i]} | {t for lt in self.land_ticks for t in lt}:
+                    fixed.update((t - self.span, t + self.span))
             moving = {b for bs in betas for b in bs}
             # ±1 tick: stance is half-open, so an instant switch at the end of a stance is
             # available just before such a crossing and not at it

@@ -86,25 +86,35 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     tried = 0
     # most promising shifts first (highest ratio bound, then shortest duration bound), so
     # the bounds prune the rest
-    ranked = []
+    by_bound: dict[int, list] = {}
     for shift in p.shifts():
         opts = _options(p, shift)
         if all(opts):
-            ub = _ratio_bound(opts)
-            ranked.append((-ub, _min_window(opts, ub), shift, opts))
-    ranked.sort(key=lambda x: (x[0], x[1], x[2]))
-    for _, window, shift, opts in ranked:
-        tried += 1
-        res, _ = _evaluate_shift(p, shift, best, opts, window=window)
-        if res is not None and (best is None or (res[0], res[1]) > (best[0], best[1])):
-            best = res
+            by_bound.setdefault(_ratio_bound(opts), []).append((shift, opts))
+    ranked = []
+    for ub in sorted(by_bound, reverse=True):
+        if best is not None and ub < best[0]:  # (and the duration bound is only needed where it can prune)
+            ranked.extend((None, shift, opts) for shift, opts in by_bound[ub])
+            continue
+        group = sorted(((_min_window(opts, ub, p.tA), shift, opts) for shift, opts in by_bound[ub]),
+                       key=lambda x: (x[0] is None, x[0] or 0, x[1]))
+        ranked.extend(group)
+        for window, shift, opts in group:
+            if window is None:  # no combination starts in A's first cycle (`enumeration._min_window`)
+                break
+            res, _ = _evaluate_shift(p, shift, best, opts, window=window)
+            if res is not None and (best is None or (res[0], res[1]) > (best[0], best[1])):
+                best = res
+    tried = len(ranked)
     if best is None:
         # nothing valid: go again, only to find the least-bad attempt for the explanation
-        for _, _, shift, opts in ranked:
+        for _, shift, opts in ranked:
             _, miss = _evaluate_shift(p, shift, None, opts, explain=True)
             if miss is not None and (near is None or miss[0] < near[0]):
                 near = miss
         why = f"no start phase keeps `{rule_text_of(rule)}` with every leg switching once within {max_cycles} cycles"
+        if p.unproven:
+            why += f" (not proven: {p.unproven} start phases were searched only in part)"
         raise NoTransition(why, near[1] if near else None)
     ratio, neg_duration, shift, sel, start = best
     Q, L = p.Q, p.L
@@ -123,7 +133,7 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     source_phase = (Fraction(start, Q) / p.TA) % 1
     target_phase = (Fraction(start - shift, Q) / TB) % 1
     return Found(A, B, TB, matched, source_phase, target_phase, opts, Fraction(-neg_duration, Q), ratio, tried,
-                 rule=rule)
+                 rule=rule, proven_optimal=p.unproven == 0)
 
 
 def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True,
@@ -148,7 +158,9 @@ def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = T
                 candidates.append(f)
     if not candidates:
         raise failure
-    return max(candidates, key=lambda f: (f.ratio, -f.duration, f.simple))
+    won = max(candidates, key=lambda f: (f.ratio, -f.duration, f.simple))
+    won.proven_optimal = all(f.proven_optimal for f in candidates)  # (the search's proof covers both)
+    return won
 
 
 def rule_text_of(rule: Rule) -> str:

@@ -1,0 +1,377 @@
+"""The exact per-shift solver for problems too large to enumerate: CP-SAT (OR-Tools).
+
+The same problem as `enumeration._Enumeration`, as a constraint model: one Boolean per
+(leg, option), exactly one per leg; per elementary interval the rule on the legs' stance
+(a count or group rule is a linear constraint on the options that hold the leg down there;
+a rule with a support margin is a clause per maximal failing stance set, or for a
+non-monotone one the table of the stance sets that keep it, from the robot's exact table of
+up to `LUT_LEGS` legs); the spread of switch starts below `_Problem.span`; `--order`. The
+objective is lexicographic, solved in two steps: the highest min ratio, then the shortest
+duration and fewest pauses, with the best of the other shifts as a cutoff. Both steps run to
+a proof (OPTIMAL or INFEASIBLE) within a deterministic work limit; past it the shift counts
+as not proven (`_Problem.unproven`).
+
+OR-Tools is the `[solver]` extra: without it the enumeration goes on alone (`available`).
+Ticks beyond int64 (long denominators) are handled exactly too: the duration is then
+the rank of each (transition start, option end) pair instead of a number of ticks.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..rules import AllOf, AnyOf, Compare, Not, Rule
+
+if TYPE_CHECKING:
+    from .enumeration import _Grid
+    from .problem import LegOption, _Problem
+
+INT_LIMIT = 2 ** 61  # ticks the model may hold (CP-SAT works in int64; sums of two must not overflow)
+DETERMINISTIC_LIMIT = 120.0  # CP-SAT's deterministic time per step (reproducible, unlike wall time)
+
+
+@functools.lru_cache(maxsize=1)
+def _cp_model() -> Any:
+    try:
+        from ortools.sat.python import cp_model
+    except ImportError:
+        return None
+    return cp_model
+
+
+def installed() -> bool:
+    """Is OR-Tools importable (the `[solver]` extra)?"""
+    return _cp_model() is not None
+
+
+def _counts_only(rule: Rule) -> bool:
+    if isinstance(rule, Compare):
+        return rule.quantity == "stance"
+    if isinstance(rule, Not):
+        return _counts_only(rule.inner)
+    if isinstance(rule, (AllOf, AnyOf)):
+        return all(_counts_only(r) for r in rule.items)
+    return True
+
+
+def available(p: _Problem, g: _Grid) -> bool:
+    """Can the solver take this shift: installed, and a rule it can state exactly (counts
+    and groups on any robot; margins with the robot's stance table, up to `LUT_LEGS` legs)?"""
+    if not installed():
+        return False
+    return _counts_only(p.rule) or p.lut is not None
+
+
+def _maximal_failing(p: _Problem) -> list[int]:
+    """The maximal stance sets on which a monotone rule fails (from the exact table)."""
+    cached = getattr(p, "_maximal_failing", None)
+    if cached is None:
+        lut = p.lut
+        n = p.n
+        failing = np.nonzero(~lut)[0].tolist()
+        fail = set(failing)
+        cached = [m for m in failing if not any((m | 1 << i) in fail for i in range(n) if not m >> i & 1)]
+        p._maximal_failing = cached  # type: ignore[attr-defined]
+    return cached
+
+
+class _Model:
+    def __init__(self, p: _Problem, opts: list[list[LegOption]], g: _Grid):
+        cp = _cp_model()
+        self.cp, self.p, self.opts, self.g = cp, p, opts, g
+        self.m = m = cp.CpModel()
+        n = p.n
+        self.x = [[m.NewBoolVar(f"x{i}_{k}") for k in range(len(opts[i]))] for i in range(n)]
+        for row in self.x:
+            m.AddExactlyOne(row)
+        self.down_lit: dict[tuple[int, tuple[int, ...]], Any] = {}
+        self._rule_constraints()
+        self._span_constraints()
+
+    # -- stance ---------------------------------------------------------------------------
+    def _columns(self):
+        """Per distinct interval: per leg, the indices of the options holding it down there."""
+        down = [(b != 0) for b in self.g.bits]  # [options, E] per leg
+        stacked = np.concatenate(down, axis=0)
+        if stacked.shape[1] == 0:
+            return []
+        cols = np.unique(stacked.T, axis=0)
+        cuts = np.cumsum([len(d) for d in down])[:-1]
+        out = []
+        for col in cols:
+            out.append([tuple(np.nonzero(part)[0].tolist()) for part in np.split(col, cuts)])
+        return out
+
+    def _leg_down(self, i: int, ks: tuple[int, ...]):
+        """True, False or a literal: leg i is down (its option is one of ks)."""
+        if not ks:
+            return False
+        if len(ks) == len(self.opts[i]):
+            return True
+        key = (i, ks)
+        lit = self.down_lit.get(key)
+        if lit is None:
+            if len(ks) == 1:
+                lit = self.x[i][ks[0]]
+            else:
+                lit = self.m.NewBoolVar(f"d{i}")
+                self.m.Add(sum(self.x[i][k] for k in ks) == 1).OnlyEnforceIf(lit)
+                self.m.Add(sum(self.x[i][k] for k in ks) == 0).OnlyEnforceIf(lit.Not())
+            self.down_lit[key] = lit
+        return lit
+
+    def _rule_constraints(self) -> None:
+        p = self.p
+        columns = self._columns()
+        if _counts_only(p.rule):
+            for col in columns:
+                self._require(p.rule, col)
+            return
+        n = p.n
+        if p.monotone:  # a clause per maximal failing stance set: some leg outside it is down
+            failing = _maximal_failing(p)
+            for col in columns:
+                state = [self._leg_down(i, col[i]) for i in range(n)]
+                for f in failing:
+                    outside = [state[i] for i in range(n) if not f >> i & 1]
+                    if any(s is True for s in outside):
+                        continue
+                    lits = [s for s in outside if s is not False]
+                    if not lits:
+                        self.m.AddBoolOr([self.m.NewConstant(0)])  # (this column fails whatever is chosen)
+                        return
+                    self.m.AddBoolOr(lits)
+            return
+        for col in columns:  # the table of the stance sets that keep the rule
+            state = [self._leg_down(i, col[i]) for i in range(n)]
+            fixed = sum(1 << i for i in range(n) if state[i] is True)
+            free = [i for i in range(n) if state[i] is not True and state[i] is not False]
+            allowed = []
+            for bits in range(1 << len(free)):
+                mask = fixed | sum(1 << free[k] for k in range(len(free)) if bits >> k & 1)
+                if p.lut[mask]:
+                    allowed.append([bits >> k & 1 for k in range(len(free))])
+            if not free:
+                if not allowed:
+                    self.m.AddBoolOr([self.m.NewConstant(0)])
+                continue
+            self.m.AddAllowedAssignments([state[i] for i in free], allowed)
+
+    def _count(self, rule: Compare, col):
+        const, lits = 0, []
+        for i in range(self.p.n):
+            if rule.group_mask is not None and not rule.group_mask >> i & 1:
+                continue
+            s = self._leg_down(i, col[i])
+            if s is True:
+                const += 1
+            elif s is not False:
+                lits.append(s)
+        return const, lits
+
+    _NEG = {">=": "<", ">": "<=", "<=": ">", "<": ">=", "==": "!="}
+
+    def _linear(self, op: str, expr, rhs: int):
+        m = self.m
+        return {">=": lambda: m.Add(expr >= rhs), ">": lambda: m.Add(expr > rhs), "<=": lambda: m.Add(expr <= rhs),
+                "<": lambda: m.Add(expr < rhs), "==": lambda: m.Add(expr == rhs), "!=": lambda: m.Add(expr != rhs)}[op]()
+
+    @staticmethod
+    def _exact(op: str, a: int, b: int) -> bool:
+        return {">=": a >= b, ">": a > b, "<=": a <= b, "<": a < b, "==": a == b, "!=": a != b}[op]
+
+    def _require(self, rule: Rule, col) -> None:
+        if isinstance(rule, AllOf):
+            for r in rule.items:
+                self._require(r, col)
+            return
+        if isinstance(rule, Compare):
+            const, lits = self._count(rule, col)
+            q, t = rule.threshold.denominator, rule.threshold.numerator
+            if not lits:
+                if not self._exact(rule.op, const * q, t):
+                    self.m.AddBoolOr([self.m.NewConstant(0)])
+                return
+            self._linear(rule.op, q * (const + sum(lits)), t)
+            return
+        lit = self._holds(rule, col)
+        if lit is False:
+            self.m.AddBoolOr([self.m.NewConstant(0)])
+        elif lit is not True:
+            self.m.AddBoolOr([lit])
+
+    def _holds(self, rule: Rule, col):
+        """True, False or a literal equivalent to the rule on this interval."""
+        m = self.m
+        if isinstance(rule, Compare):
+            const, lits = self._count(rule, col)
+            q, t = rule.threshold.denominator, rule.threshold.numerator
+            outcomes = {self._exact(rule.op, v * q, t) for v in range(const, const + len(lits) + 1)}
+            if len(outcomes) == 1:  # the same whichever options are chosen
+                return outcomes.pop()
+            b = m.NewBoolVar("")
+            self._linear(rule.op, q * (const + sum(lits)), t).OnlyEnforceIf(b)
+            self._linear(self._NEG[rule.op], q * (const + sum(lits)), t).OnlyEnforceIf(b.Not())
+            return b
+        if isinstance(rule, Not):
+            inner = self._holds(rule.inner, col)
+            return (not inner) if isinstance(inner, bool) else inner.Not()
+        if isinstance(rule, (AllOf, AnyOf)):
+            parts = [self._holds(r, col) for r in rule.items]
+            conj = isinstance(rule, AllOf)
+            if any(x is (not conj) for x in parts if isinstance(x, bool)):
+                return not conj
+            lits = [x for x in parts if not isinstance(x, bool)]
+            if not lits:
+                return conj
+            b = m.NewBoolVar("")
+            if conj:
+                m.AddBoolAnd(lits).OnlyEnforceIf(b)
+                m.AddBoolOr([x.Not() for x in lits]).OnlyEnforceIf(b.Not())
+            else:
+                m.AddBoolOr(lits).OnlyEnforceIf(b)
+                m.AddBoolAnd([x.Not() for x in lits]).OnlyEnforceIf(b.Not())
+            return b
+        return True  # always
+
+    # -- starts, ends, spread, order -------------------------------------------------------
+    def _span_constraints(self) -> None:
+        """The transition's start S (the earliest switch start, in A's first cycle), the
+        spread of starts below `span`, `--order`, and the duration to minimise: in ticks
+        where they fit int64, else exactly as the rank of each candidate (start, end) pair."""
+        p, m, opts = self.p, self.m, self.opts
+        moving = [i for i in range(p.n) if not p.stand[i]]
+        values = [v for i in moving for o in opts[i] for v in (o.start, o.end)] + [p.span, p.tA]
+        self.direct = max(abs(v) for v in values) < INT_LIMIT
+        if p.order:  # groups start in order: compare the ranks of the starts (exact at any size)
+            st_rank = {v: k for k, v in enumerate(sorted({o.start for i in moving for o in opts[i]}))}
+            st = {}
+            for i in moving:
+                st[i] = m.NewIntVar(0, len(st_rank), f"start{i}")
+                for k, o in enumerate(opts[i]):
+                    m.Add(st[i] == st_rank[o.start]).OnlyEnforceIf(self.x[i][k])
+            for g1, g2 in zip(p.order, p.order[1:]):
+                for a in g1:
+                    for b in g2:
+                        if a in st and b in st:
+                            m.Add(st[a] <= st[b])
+        self.pauses = sum(self.x[i][k] for i in range(p.n) for k, o in enumerate(opts[i]) if o.pause)
+        if self.direct:
+            lo, hi = min(values[:-2]), max(values[:-2])
+            S = m.NewIntVar(lo, hi, "first_start")
+            M = m.NewIntVar(lo, hi, "last_end")
+            A = m.NewIntVar(lo, hi, "latest_earliest")
+            starts = []
+            for i in moving:
+                sv = m.NewIntVar(lo, hi, f"start{i}")
+                starts.append(sv)
+                for k, o in enumerate(opts[i]):
+                    x = self.x[i][k]
+                    m.Add(sv == o.start).OnlyEnforceIf(x)
+                    m.Add(M >= o.end).OnlyEnforceIf(x)
+                    m.Add(A >= min(o.start, o.end)).OnlyEnforceIf(x)
+            m.AddMinEquality(S, starts)
+            m.Add(S <= p.tA - 1)  # the transition starts in A's first cycle (as in the enumeration)
+            m.Add(A - S <= p.span - 1)
+            self.D_max = hi - lo
+            self.D = m.NewIntVar(0, hi - lo, "duration")
+            m.Add(self.D >= M - S)
+            return
+        # exact at any size: the transition's start is one of the options' starts in A's
+        # first cycle (z[s]); given it, each option is allowed or not (spread) and adds its
+        # duration's rank
+        firsts = sorted({o.start for i in moving for o in opts[i] if o.start < p.tA})
+        self.z = {s0: m.NewBoolVar("") for s0 in firsts}
+        m.AddExactlyOne(list(self.z.values()))
+        durations = sorted({max(o.end - s0, 0) for i in moving for o in opts[i] for s0 in firsts})
+        self.d_rank = {d: k for k, d in enumerate(durations)}
+        self.D_max = len(durations)
+        self.D = m.NewIntVar(0, len(durations), "duration_rank")
+        self.pairs = []
+        for s0, z in self.z.items():
+            for i in moving:
+                for k, o in enumerate(opts[i]):
+                    x = self.x[i][k]
+                    if o.start < s0 or min(o.start, o.end) - s0 >= p.span:
+                        m.AddBoolOr([z.Not(), x.Not()])
+                    else:
+                        d = max(o.end - s0, 0)
+                        self.pairs.append((z, x, d))
+                        m.Add(self.D >= self.d_rank[d]).OnlyEnforceIf([z, x])
+
+    def shorter_than(self, cap: int) -> None:
+        """Only transitions strictly shorter than `cap` ticks."""
+        if self.direct:
+            self.m.Add(self.D <= cap - 1)
+            return
+        for z, x, d in self.pairs:
+            if d >= cap:
+                self.m.AddBoolOr([z.Not(), x.Not()])
+
+    def solve(self):
+        cp = self.cp
+        solver = cp.CpSolver()
+        solver.parameters.num_workers = 1  # deterministic
+        solver.parameters.max_deterministic_time = DETERMINISTIC_LIMIT
+        status = solver.Solve(self.m)
+        return solver, status
+
+    def hint(self, solver) -> None:
+        self.m.ClearHints()
+        for row in self.x:
+            for v in row:
+                self.m.AddHint(v, solver.Value(v))
+
+
+def solve_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[LegOption]], g: _Grid):
+    """Best (ratio, -duration, shift, options, start) at this shift, or None, exactly
+    (`p.unproven` counts a step that ran out of its work limit)."""
+    md = _Model(p, opts, g)
+    cp, m = md.cp, md.m
+    ratios = sorted({o.ratio for leg in opts for o in leg})
+    rank = {r: k for k, r in enumerate(ratios)}
+    R = m.NewIntVar(0, len(ratios) - 1, "min_ratio_rank")
+    for i in range(p.n):
+        for k, o in enumerate(opts[i]):
+            m.Add(R <= rank[o.ratio]).OnlyEnforceIf(md.x[i][k])
+    m.Maximize(R)
+    solver, status = md.solve()
+    if status == cp.INFEASIBLE:
+        return None
+    if status not in (cp.OPTIMAL, cp.FEASIBLE):  # nothing found within the limit
+        p.unproven += 1
+        return None
+    proven = status == cp.OPTIMAL
+    r_star = int(solver.Value(R))
+    md.hint(solver)
+    m.Add(R >= r_star)
+    if best is not None and ratios[r_star] == best[0]:
+        md.shorter_than(-best[1])  # only a strictly shorter one improves on the other shifts
+    weight = p.n + 1
+    if (md.D_max + 1) * weight < INT_LIMIT:
+        m.Minimize(md.D * weight + md.pauses)
+    else:
+        m.Minimize(md.D)
+    solver2, status2 = md.solve()
+    if status2 == cp.INFEASIBLE:
+        if not proven:
+            p.unproven += 1
+        return None
+    if status2 not in (cp.OPTIMAL, cp.FEASIBLE):
+        p.unproven += 1
+        return None
+    if status2 != cp.OPTIMAL or not proven:
+        p.unproven += 1
+    sel = []
+    for i in range(p.n):
+        k = next(k for k, v in enumerate(md.x[i]) if solver2.Value(v))
+        sel.append(opts[i][k])
+    ratio = min(o.ratio for o in sel)
+    first = min(o.start for o in sel)
+    return ratio, -max(max(o.end for o in sel) - first, 0), shift, sel, first
+
+
+__all__ = ["available", "installed", "solve_shift"]
