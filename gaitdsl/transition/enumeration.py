@@ -183,7 +183,7 @@ class _Enumeration:
         self.cap_ratio = best[0] if self.cap is not None else None
         self.truncate = False
         self.work = 0
-        self.budget = budget if self.small else budget // 8  # (Python ints cost about 8 times as much)
+        self.budget = budget if self.small else budget // 40  # (Python ints cost far more than int64)
         self.bound = max(1000, _problem.MAX_CELLS // max(self.E, 1))
         self.local: _Best | None = None
         self.memo: dict[int, _Best | None] = {}
@@ -347,6 +347,8 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
         if any(not o for o in opts):
             return None, None
     g = _shift_grid(p, shift, opts)
+    if explain:  # (only asked once nothing valid was found anywhere: the least-bad attempt)
+        return None, _near_miss(p, opts, g.b_pieces, g.end)
     enum = _Enumeration(p, opts, g, best, explain, ENUM_BUDGET)
     try:
         found = _ratio_search(p, opts, enum, ub, best, explain)
