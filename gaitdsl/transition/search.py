@@ -151,7 +151,7 @@ def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = T
     if order is None and failure is None or (failure is not None and not isinstance(failure, (GaitBreaksRule, DifferentRobots))):
         TB, matched = matched_period(aA.gait, aB.gait, aA, aB, speed_match)
         need = _min_flight_times(aA, aB, TB)
-        for phase in simple_switches(aA, aB)[:4]:
+        for phase in simple_switches(aA, aB):
             f = simple_found(aA, aB, phase, TB, matched)
             f.rule = choose_rule(aA, aB, rule)
             if all(o.kind == "pause" or o.end - o.start >= need[i] for i, o in enumerate(f.options)):

@@ -70,8 +70,11 @@ def simple_switches(aA: GaitAnalysis, aB: GaitAnalysis, samples: int = 4096) -> 
         for r in roots:
             candidates.add(round((float(A.offsets[i]) + r) % 1, 9))
     if not joints or not constrained:
-        # identical motion for every leg: any phase works; offer the start of the cycle
-        return [(Fraction(0), delta % 1)]
+        # identical motion for every leg: any phase works, and between two events of A the
+        # switch is the same; offer every event (a touchdown or a liftoff of some leg), so
+        # that the choice does not depend on where A's phase 0 is
+        events = sorted({o % 1 for o in A.offsets} | {(o + d) % 1 for o, d in zip(A.offsets, A.duties)})
+        return [(phi, (phi + delta) % 1) for phi in events]
     out = []
     for phi in sorted(candidates):
         ok = True
