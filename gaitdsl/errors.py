@@ -109,8 +109,8 @@ FIXES: dict[str, str] = {
             "(`legs`, `leg1`) is one unknown word: separate or correct it.",
     "G103": "Close every `{` with `}`; the hint says where the unclosed block opened.",
     "G104": "Save the file as UTF-8 (most editors: *Save with encoding*).",
-    "G105": "Write finite numbers between 1e-100 and 1e15 in magnitude (or 0), with at most 60 digits; "
-            "there is no NaN or infinity.",
+    "G105": "Write finite numbers between 1e-100 and 1e15 in magnitude (or 0): a decimal has at most 60 "
+            "digits, a whole number (each part of a fraction `p/q`) at most 4000; there is no NaN or infinity.",
     "G106": "Import a `.gait` file, not a folder; check the file's permissions.",
     "G201": "Fix the path: it is relative to the importing file, or `@lib/…` for a bundled library.",
     "G202": "Remove one import of the cycle; move what both files need into a third file.",

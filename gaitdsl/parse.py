@@ -26,7 +26,11 @@ KEYWORDS = frozenset(
 )
 UNITS = ("deg", "rad", "s", "ms", "Hz", "m", "cm", "mm", "rad/s", "deg/s")
 MAX_EXPONENT = 1000  # |exponent| of a decimal literal; refused before building a huge Fraction
-MAX_DIGITS = 60  # digits in one literal (Python refuses int(str) beyond 4300; nobody needs 60)
+MAX_DIGITS = 60  # digits in a decimal literal (one with a point or an exponent)
+# digits in a whole-number literal, e.g. each part of a fraction `p/q`: exact times that
+# gaitc writes with long coprime denominators run to hundreds of digits; bounded below
+# Python's int(str) limit of 4300 digits, and against absurd inputs
+MAX_WHOLE_DIGITS = 4000
 MAX_MAGNITUDE = Fraction(10) ** 15  # every literal and fraction is 0 or within [1e-15, 1e15],
 MIN_MAGNITUDE = Fraction(1, 10**100)  # tiny exact values (a generated 1e-16 phase) are fine
 MAX_RULE_DEPTH = 64  # nesting of `not`, parentheses and alternating and/or (G504)
@@ -122,14 +126,17 @@ class _Builder:
         return n
 
     def _range_error(self, text: str, span: Span) -> None:
-        self.errors.append(diag("G105", f"number {text} is out of range", span,
+        shown = text if len(text) <= 40 else f"{text[:20]}…{text[-10:]}"
+        self.errors.append(diag("G105", f"number {shown} is out of range", span,
                                 "numbers are 0 or between 1e-100 and 1e15 in magnitude"))
 
     def decimal(self, tok: Token, fraction_part: bool = False) -> Fraction | None:
         """The exact value of a literal; None (after a G105) when it is out of range.
 
         The two literals of a fraction are not range-checked on their own (an exact
-        `45999999999999997/100000000000000000` is fine); the fraction's value is."""
+        `45999999999999997/100000000000000000` is fine); the fraction's value is. A whole
+        number (digits only) may have up to MAX_WHOLE_DIGITS digits, a decimal (with a
+        point or an exponent) up to MAX_DIGITS."""
         text = str(tok)
         if not text.isascii():
             # The NUM pattern's `\d` also matches other scripts' digits (`၅`, `٠.٦٣`), which
@@ -141,9 +148,13 @@ class _Builder:
             return None
         mantissa, _, exponent = text.lower().partition("e")
         digits = sum(ch.isdigit() for ch in mantissa)
-        if digits > MAX_DIGITS:
-            self.errors.append(diag("G105", f"number {text[:20]}… has {digits} digits", self.sp(tok),
-                                    f"write at most {MAX_DIGITS} digits (use an exponent: 1.5e-9)"))
+        whole = not exponent and "." not in mantissa
+        if digits > (MAX_WHOLE_DIGITS if whole else MAX_DIGITS):
+            hint = (f"write whole numbers with at most {MAX_WHOLE_DIGITS} digits (a fraction `p/q` takes "
+                    "that many in each part)" if whole else
+                    f"write a decimal with at most {MAX_DIGITS} digits (use an exponent: 1.5e-9), or an exact "
+                    f"fraction of whole numbers `p/q` (up to {MAX_WHOLE_DIGITS} digits each)")
+            self.errors.append(diag("G105", f"number {text[:20]}… has {digits} digits", self.sp(tok), hint))
             return None
         if exponent and (len(exponent.lstrip("+-").lstrip("0")) > 6 or abs(int(exponent)) > MAX_EXPONENT):
             self._range_error(text, self.sp(tok))
@@ -154,7 +165,9 @@ class _Builder:
             return None
         return value
 
-    def num(self, tree: Tree) -> ast.Num:
+    def num(self, tree: Tree, tick: bool = False) -> ast.Num:
+        """`tick`: a transition's phase or time, where a fraction of whole numbers may be
+        below 1e-100 (its digits bound it, and gaitc writes exact ticks of long fractions)."""
         top, bottom = tree.children
         value = self.decimal(top, fraction_part=bottom is not None)
         text = str(top)
@@ -166,7 +179,8 @@ class _Builder:
                                         "a fraction's denominator must not be 0"))
             elif value is not None and d is not None:
                 value = value / d
-                if value and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:
+                lowest = 0 if tick and _whole(top) and _whole(bottom) else MIN_MAGNITUDE
+                if value and not lowest <= abs(value) <= MAX_MAGNITUDE:
                     self._range_error(text, self.sp(tree))
                     value = None
             else:
@@ -183,9 +197,9 @@ class _Builder:
         *nums, unit = tree.children
         return ast.Values(tuple(self.num(n) for n in nums), self.unit(unit), self.sp(tree))
 
-    def quantity(self, tree: Tree) -> ast.Values:
+    def quantity(self, tree: Tree, tick: bool = False) -> ast.Values:
         n, unit = tree.children
-        return ast.Values((self.num(n),), self.unit(unit), self.sp(tree))
+        return ast.Values((self.num(n, tick),), self.unit(unit), self.sp(tree))
 
     def leg_id(self, tree: Tree) -> ast.Name:
         return self.name(tree.children[0])
@@ -320,19 +334,20 @@ class _Builder:
             s = self.sp(it)
             k = it.data
             if k == "from_item":
-                src.append((self.name(it.children[0]), self.num(it.children[1]), s))
+                src.append((self.name(it.children[0]), self.num(it.children[1], tick=True), s))
             elif k == "to_item":
-                dst.append((self.name(it.children[0]), self.num(it.children[1]), s))
+                dst.append((self.name(it.children[0]), self.num(it.children[1], tick=True), s))
             elif k == "target_period_item":
                 tper.append((self.quantity(it.children[0]), s))
             elif k == "end_item":
-                end.append((self.quantity(it.children[0]), s))
+                end.append((self.quantity(it.children[0], tick=True), s))
             elif k == "valid_decl":
                 rules.append(self.valid(it))
             elif k == "switch_item":
                 lid, kind, a, au, b, bu = it.children
                 switches.append(ast.Switch(self.leg_id(lid), kind.data[:-len("_kind")],
-                                           self.num(a), self.unit(au), self.num(b), self.unit(bu), s))
+                                           self.num(a, tick=True), self.unit(au), self.num(b, tick=True),
+                                           self.unit(bu), s))
         return ast.TransitionDecl(self.decl_name(name), self.name(robot), tuple(src), tuple(dst), tuple(tper),
                                   tuple(switches), tuple(end), tuple(rules), self.sp(t), self.file)
 
@@ -352,6 +367,11 @@ class _Builder:
             elif k == "transition_decl":
                 decls.append(self.transition(it))
         return ast.Module(self.file, tuple(imports), tuple(decls))
+
+
+def _whole(tok) -> bool:
+    """A literal of digits only (a sign allowed): no point, no exponent."""
+    return str(tok).lstrip("+-").isdigit()
 
 
 def _unquote(tok) -> str:

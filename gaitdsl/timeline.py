@@ -377,7 +377,10 @@ def _check_flight_speeds(ta: TransitionAnalysis) -> None:
         for j, joint in enumerate(robot.joints):
             if joint.max_speed is None:
                 continue
-            peak = plan.profiles[j].peak_rate / float(s.end - s.start)
+            # a flight shorter than a float resolves (exact fractions of hundreds of digits)
+            # is as fast as it gets, not a division by zero
+            length = float(s.end - s.start)
+            peak = plan.profiles[j].peak_rate / length if length > 0 else math.inf
             if peak > joint.max_speed * (1 + 1e-9):
                 ta.diagnostics.append(diag(
                     "G409", f"leg {robot.legs[s.leg].id}'s retimed flight reaches {peak:.4g} rad/s on joint "

@@ -6,6 +6,7 @@ import os
 from pathlib import Path
 
 from ..transition import DifferentRobots, GaitBreaksRule, LegCannotSwitch, NoTransition, generate, recheck
+from ..transition.source import UnwritableNumber
 
 
 def _echo(msg: str, err: bool = False) -> None:
@@ -205,6 +206,11 @@ def run_transition_cli(*, a, b, from_, to, out, fmt, all_dir, speed_match, max_c
     except DifferentRobots:  # checked above; kept should the library find another case
         _emit([_different_robots(res, a_name, b_name, roots[-1], b)], res.sources, fmt)
         return 1
+    except UnwritableNumber as e:
+        _emit([diag("G105", f"the transition from {a_name!r} to {b_name!r} cannot be written exactly: {e}",
+                    aB.gait.span, "the gaits' numbers have too many large coprime denominators between them; "
+                    "round offsets, duties, periods or strides to shorter fractions")], res.sources, fmt)
+        return 1
     except NoTransition as e:
         hint = no_transition_hint(e, aA, aB, speed_match=speed_match, max_cycles=max_cycles,
                                   allow_pause=allow_pause, order=order, rule_given=rule is not None)
@@ -262,6 +268,9 @@ def _worker_chunk(chunk):
         except NoTransition as e:
             rows.append([a_name, b_name, None, None, None,
                          e.reason + (f" (best near miss: {e.near_miss})" if e.near_miss else ""), None])
+            continue
+        except UnwritableNumber as e:
+            rows.append([a_name, b_name, None, None, None, f"found, but cannot be written exactly: {e}", None])
             continue
         tmp = Path(out_path).parent / f".{name}.staged.gait"
         tmp.write_text(text, encoding="utf-8")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from fractions import Fraction
+from functools import lru_cache
 from pathlib import Path
 
 from ..model import Robot
@@ -11,28 +12,55 @@ from ..rules import Rule, rule_text
 from .problem import Found, fastest_period
 from .search import best_transition
 
-def exact_text(x: Fraction) -> str:
-    """A number that parses back to exactly x: a decimal when finite, else a fraction."""
+
+class UnwritableNumber(ValueError):
+    """An exact value the `.gait` parser would refuse (docs/language.md §2): a fraction whose
+    numerator or denominator has more than `parse.MAX_WHOLE_DIGITS` digits, or a magnitude out
+    of range. gaitc says so rather than write a file that does not parse."""
+
+
+@lru_cache(maxsize=4)
+def _ten_to(k: int) -> int:
+    return 10 ** k
+
+
+def exact_text(x: Fraction | int, tick: bool = False) -> str:
+    """A number that parses back to exactly x: a decimal when finite (and at most
+    `parse.MAX_DIGITS` digits), else a fraction `p/q` of whole numbers.
+
+    Raises `UnwritableNumber` where the parser would refuse it: a part of more than
+    `parse.MAX_WHOLE_DIGITS` digits, or a magnitude out of range; `tick` (a transition's
+    phase or time) allows the fraction below 1e-100 as the parser does there."""
+    from .. import parse
+
+    x = Fraction(x)
+    limit = _ten_to(parse.MAX_WHOLE_DIGITS)
+    if abs(x.numerator) >= limit or x.denominator >= limit:  # (str() of such an int may not even work)
+        raise UnwritableNumber(f"an exact value needs more than {parse.MAX_WHOLE_DIGITS} digits in its fraction, "
+                               "more than a .gait file holds")
+    if x and (abs(x) > parse.MAX_MAGNITUDE or (not tick and abs(x) < parse.MIN_MAGNITUDE)):
+        raise UnwritableNumber(f"an exact value of about {float(x):.3g} is out of the range a .gait file holds "
+                               "(0, or 1e-100 to 1e15 in magnitude)")
+    fraction = f"{x.numerator}/{x.denominator}"
+    # a finite decimal: the denominator is 2^a 5^b, and the decimal has max(a, b) places
     d = x.denominator
-    while d % 2 == 0:
-        d //= 2
-    while d % 5 == 0:
+    twos = (d & -d).bit_length() - 1
+    d >>= twos
+    fives = 0
+    while d % 5 == 0 and fives <= parse.MAX_DIGITS:
         d //= 5
-    if d == 1:
-        # finite decimal
-        sign = "-" if x < 0 else ""
-        ax = abs(x)
-        digits = 0
-        while (ax * 10 ** digits).denominator != 1:
-            digits += 1
-        whole = ax * 10 ** digits
-        s = str(whole.numerator).rjust(digits + 1, "0")
-        out = sign + (s[:-digits] + "." + s[-digits:] if digits else s)
-        fraction = f"{x.numerator}/{x.denominator}"
-        # a binary float's exact value is a finite decimal of dozens of digits: the
-        # fraction is shorter then, and just as exact
-        return out if len(out) <= len(fraction) + 2 else fraction
-    return f"{x.numerator}/{x.denominator}"
+        fives += 1
+    places = max(twos, fives)
+    if d != 1 or places > parse.MAX_DIGITS:  # not finite, or longer than a decimal literal may be
+        return fraction
+    sign = "-" if x < 0 else ""
+    s = str(abs(x.numerator) * 10 ** places // x.denominator).rjust(places + 1, "0")
+    if len(s) > parse.MAX_DIGITS:
+        return fraction
+    out = sign + (s[:-places] + "." + s[-places:] if places else s)
+    # a binary float's exact value is a finite decimal of dozens of digits: the
+    # fraction is shorter then, and just as exact
+    return out if len(out) <= len(fraction) + 2 else fraction
 
 
 def _import_path(gait_source: str, gait_file: Path | None, out_path: Path) -> str:
@@ -72,13 +100,13 @@ def transition_source(found: Found, name: str, imports: list[str]) -> str:
     for imp in imports:
         lines.append(f'import "{imp}"')
     lines += ["", f"transition {name} on {robot.name} {{",
-              f"    from {A.name} at {exact_text(found.source_phase)}",
-              f"    to {B.name} at {exact_text(found.target_phase)}",
+              f"    from {A.name} at {exact_text(found.source_phase, tick=True)}",
+              f"    to {B.name} at {exact_text(found.target_phase, tick=True)}",
               f"    target period {exact_text(found.target_period)} s"]
     for leg, o in zip(robot.legs, found.options):
-        lines.append(f"    leg {leg.id} {o.kind} {exact_text(o.start)} s -> {exact_text(o.end)} s"
+        lines.append(f"    leg {leg.id} {o.kind} {exact_text(o.start, tick=True)} s -> {exact_text(o.end, tick=True)} s"
                      + (f"   # ratio {float(o.ratio):.4g}" if o.kind == "flight" else ""))
-    lines.append(f"    end {exact_text(found.duration)} s")
+    lines.append(f"    end {exact_text(found.duration, tick=True)} s")
     if found.rule is not None:
         lines.append(f"    valid when {rule_text(found.rule, number=exact_text)}")
     lines.append("}")
