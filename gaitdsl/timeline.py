@@ -557,7 +557,7 @@ def _verify(ta: TransitionAnalysis, t: Table, exact_times: list[Fraction]) -> No
 
 # ----------------------------------------------------------------- reports
 
-def transition_report(ta: TransitionAnalysis) -> dict:
+def transition_report(ta: TransitionAnalysis, proven_optimal: bool | None = None) -> dict:
     t = ta.transition
     r = t.robot
     out = {
@@ -578,6 +578,9 @@ def transition_report(ta: TransitionAnalysis) -> dict:
         "legs_schedule": [{"leg": r.legs[p.switch.leg].id, "kind": p.switch.kind, "start_s": float(p.switch.start),
                            "end_s": float(p.switch.end), "ratio": p.ratio} for p in ta.plans],
         "recirculation_ratio": ta.ratio,
+        # true/false where `gaitc transition` has just searched it (`Found.proven_optimal`);
+        # a transition read from a file carries no proof: null (docs/language.md §8.3)
+        "proven_optimal": proven_optimal,
     }
     if ta.stance is not None:
         out["stance"] = stance_json(ta.stance, r)

@@ -70,6 +70,21 @@ def _import_path(gait_source: str, gait_file: Path | None, out_path: Path) -> st
     return Path(rel).as_posix()
 
 
+def _solver_installed() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("ortools") is not None
+
+
+def _proof_lines(found: Found) -> list[str]:
+    """What the search proved, in the file's header (`Found.proven_optimal`)."""
+    if found.proven_optimal:
+        return ["# Proven optimal: every relative start phase was searched to the end."]
+    return ["# Not proven optimal: some start phases were searched only in part (a work limit ran out);",
+            "# the transition is valid, but a better one may exist"
+            + (" (`pip install 'gaitdsl[solver]'` solves them exactly)." if not _solver_installed() else ".")]
+
+
 def transition_source(found: Found, name: str, imports: list[str]) -> str:
     A, B = found.source, found.target
     robot = A.robot
@@ -80,6 +95,7 @@ def transition_source(found: Found, name: str, imports: list[str]) -> str:
                [f"# Optimised: recirculation ratio {float(found.ratio):.6g} (the smallest over legs of",
                 f"# min(1, flight time / the leg's nominal flight time in {B.name})), then the shortest",
                 f"# duration, {float(found.duration):.6g} s, over {found.candidates_tried} relative start phases."]),
+             *_proof_lines(found),
              f"# Start phases: {A.name} {float(found.source_phase):.6g}, {B.name} {float(found.target_phase):.6g}."]
     if found.speed_matched:
         from ..analysis import analyse
