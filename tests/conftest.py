@@ -7,6 +7,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
+import gaitdsl.transition.problem as _transition_problem  # noqa: E402
+
+_transition_problem.STRICT_SOLVER = True  # a model CP-SAT refuses fails the test instead of falling back
+
 
 def run_gaitc(*args, cwd=None, env=None, input=None):
     """Run the gaitc CLI in a subprocess (as a user would) and return the CompletedProcess."""

@@ -352,14 +352,14 @@ def test_no_transition_hint_on_a_robot_that_allows_pauses(gaitc, tmp_path):
 
 
 def test_no_transition_hint_on_a_robot_that_forbids_pauses(gaitc, tmp_path):
-    r = gaitc("transition", "@rise/tripod_up.gait", "@rise/tetrapod_up.gait", "--order", "1 2 3, 4 5 6",
+    r = gaitc("transition", "@rise/tripod_up.gait", "@rise/tetrapod_up.gait", "--order", "1 4, 2 5, 3 6",
               "--max-cycles", "1", "-o", tmp_path / "t.gait")
     clean(r)
     assert r.returncode == 1 and "error[G412]" in r.stderr, r.stderr
     assert "a robot that allows stance pauses" in hint_of(r.stderr)
     # the near miss, when the search has one, is a note in text and in the message in JSON
     near = "  note: best near miss: " in r.stderr
-    r = gaitc("transition", "@rise/tripod_up.gait", "@rise/tetrapod_up.gait", "--order", "1 2 3, 4 5 6",
+    r = gaitc("transition", "@rise/tripod_up.gait", "@rise/tetrapod_up.gait", "--order", "1 4, 2 5, 3 6",
               "--max-cycles", "1", "-o", tmp_path / "t.gait", "--format", "json")
     (d,) = json.loads(r.stdout)["diagnostics"]
     assert d["code"] == "G412" and ("(best near miss: " in d["message"]) == near

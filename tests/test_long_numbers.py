@@ -332,8 +332,6 @@ def test_the_bundled_libraries_transitions_are_proven_optimal(tmp_path, lib, a, 
     assert "\n# Proven optimal: every relative start phase was searched to the end.\n" in text
 
 
-@pytest.mark.xfail(strict=False, reason="gaits/*/transitions are not yet regenerated with the proof line "
-                   "(regenerating with the current search changes other lines too)")
 def test_the_committed_transitions_say_they_are_proven_optimal():
     files = sorted((ROOT / "gaits").glob("*/transitions/*.gait"))
     assert len(files) >= 300

@@ -197,8 +197,10 @@ class _Enumeration:
             keep &= (self.F_end - self.F_start < cap).astype(bool)
         if p.monotone:
             # per leg and liftoff, the earliest qualifying touchdown dominates (options come in
-            # order of touchdown); a flexible switch is its own option
-            cand = np.nonzero(keep & ~self.F_flex)[0]
+            # order of touchdown: more stance and shorter). Not so for pauses: a longer one
+            # holds the leg down longer but lasts longer, so each is its own option, as is a
+            # flexible switch
+            cand = np.nonzero(keep & ~self.F_flex & (self.F_pause == 0))[0]
             if len(cand) > 1:
                 leg, pz, st = self.F_leg[cand], self.F_pause[cand], self.F_start[cand]
                 order = np.lexsort((cand, st, pz, leg)) if self.small else np.array(
@@ -355,8 +357,12 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
     except _OverBudget:
         from . import solver  # (imported only here: OR-Tools takes a while to load)
 
-        if not explain and solver.available(p, g):
-            return solver.solve_shift(p, shift, best, opts, g), None
+        if solver.available(p, g):
+            try:
+                return solver.solve_shift(p, shift, best, opts, g), None
+            except solver.SolverFailed:
+                if _problem.STRICT_SOLVER:
+                    raise
         enum = _Enumeration(p, opts, g, best, explain, ENUM_BUDGET_ALONE)
         try:
             found = _ratio_search(p, opts, enum, ub, best, explain)

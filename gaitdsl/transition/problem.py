@@ -25,6 +25,7 @@ MAX_MAX_CYCLES = 8
 MAX_CELLS = 4_000_000  # combinations x intervals held at once; beyond it the enumeration is truncated
 FLIGHT_RESOLUTION = 48_000  # per target period: shortest flights allowed by `max speed` are rounded up to this
 FORWARD_CHECK_MIN = 512  # combinations above which options are filtered before enumerating
+STRICT_SOLVER = False  # tests set it: a model CP-SAT refuses is then an error, not a fallback
 LUT_LEGS = 16  # up to this many legs, validity of every stance set is tabulated once
 
 
@@ -34,6 +35,7 @@ class NoTransition(Exception):
     def __init__(self, reason: str, near_miss: str | None = None):
         super().__init__(reason)
         self.reason, self.near_miss = reason, near_miss
+        self.proven = True  # False when some start phase was searched only in part
 
 
 class GaitBreaksRule(NoTransition):

@@ -115,7 +115,9 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
         why = f"no start phase keeps `{rule_text_of(rule)}` with every leg switching once within {max_cycles} cycles"
         if p.unproven:
             why += f" (not proven: {p.unproven} start phases were searched only in part)"
-        raise NoTransition(why, near[1] if near else None)
+        failure = NoTransition(why, near[1] if near else None)
+        failure.proven = p.unproven == 0
+        raise failure
     ratio, neg_duration, shift, sel, start = best
     Q, L = p.Q, p.L
     # rebase: the transition starts at the first switch; legs both gaits hold down switch there
@@ -159,7 +161,8 @@ def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = T
     if not candidates:
         raise failure
     won = max(candidates, key=lambda f: (f.ratio, -f.duration, f.simple))
-    won.proven_optimal = all(f.proven_optimal for f in candidates)  # (the search's proof covers both)
+    # (the search's proof, or its proof that nothing exists, covers the instant switch too)
+    won.proven_optimal = all(f.proven_optimal for f in candidates) and getattr(failure, "proven", True)
     return won
 
 

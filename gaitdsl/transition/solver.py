@@ -30,7 +30,12 @@ if TYPE_CHECKING:
     from .problem import LegOption, _Problem
 
 INT_LIMIT = 2 ** 61  # ticks the model may hold (CP-SAT works in int64; sums of two must not overflow)
-DETERMINISTIC_LIMIT = 120.0  # CP-SAT's deterministic time per step (reproducible, unlike wall time)
+DETERMINISTIC_LIMIT = 60.0  # CP-SAT's deterministic time per step (reproducible, unlike wall time)
+MEMORY_LIMIT_MB = 2048
+
+
+class SolverFailed(Exception):
+    """CP-SAT refused the model (never expected): the enumeration takes the shift instead."""
 
 
 @functools.lru_cache(maxsize=1)
@@ -239,13 +244,16 @@ class _Model:
 
     # -- starts, ends, spread, order -------------------------------------------------------
     def _span_constraints(self) -> None:
-        """The transition's start S (the earliest switch start, in A's first cycle), the
-        spread of starts below `span`, `--order`, and the duration to minimise: in ticks
-        where they fit int64, else exactly as the rank of each candidate (start, end) pair."""
+        """The transition's start S (at most every chosen start, in A's first cycle), the
+        spread of starts below `span`, `--order`, and the duration to minimise: M − S in
+        ticks (relative to the earliest instant) where CP-SAT's int64 holds them, else
+        exactly as the rank of each (transition start, option end) pair.
+
+        S need not equal the earliest start: the objective raises it there, and a
+        combination whose starts all lie past A's first cycle is the same transition at
+        another shift, found there with its true duration."""
         p, m, opts = self.p, self.m, self.opts
         moving = [i for i in range(p.n) if not p.stand[i]]
-        values = [v for i in moving for o in opts[i] for v in (o.start, o.end)] + [p.span, p.tA]
-        self.direct = max(abs(v) for v in values) < INT_LIMIT
         if p.order:  # groups start in order: compare the ranks of the starts (exact at any size)
             st_rank = {v: k for k, v in enumerate(sorted({o.start for i in moving for o in opts[i]}))}
             st = {}
@@ -259,53 +267,68 @@ class _Model:
                         if a in st and b in st:
                             m.Add(st[a] <= st[b])
         self.pauses = sum(self.x[i][k] for i in range(p.n) for k, o in enumerate(opts[i]) if o.pause)
+        base = min(min(o.start, o.end) for i in moving for o in opts[i])
+        s_hi = min(p.tA - 1, max(o.start for i in moving for o in opts[i])) - base
+        e_lo = min(o.end for i in moving for o in opts[i]) - base
+        e_hi = max(o.end for i in moving for o in opts[i]) - base
+        self.direct = s_hi >= 0 and (abs(s_hi) + abs(e_lo) + abs(e_hi)) * 4 < INT_LIMIT
+        if s_hi < 0:  # no option starts in A's first cycle
+            m.AddBoolOr([m.NewConstant(0)])
+            self.direct = True
+            self.duration = 0
+            self.D_max = 0
+            return
         if self.direct:
-            lo, hi = min(values[:-2]), max(values[:-2])
-            S = m.NewIntVar(lo, hi, "first_start")
-            M = m.NewIntVar(lo, hi, "last_end")
-            A = m.NewIntVar(lo, hi, "latest_earliest")
-            starts = []
+            S = m.NewIntVar(0, s_hi, "first_start")
+            M = m.NewIntVar(min(e_lo, 0), e_hi, "last_end")
             for i in moving:
-                sv = m.NewIntVar(lo, hi, f"start{i}")
-                starts.append(sv)
                 for k, o in enumerate(opts[i]):
                     x = self.x[i][k]
-                    m.Add(sv == o.start).OnlyEnforceIf(x)
-                    m.Add(M >= o.end).OnlyEnforceIf(x)
-                    m.Add(A >= min(o.start, o.end)).OnlyEnforceIf(x)
-            m.AddMinEquality(S, starts)
-            m.Add(S <= p.tA - 1)  # the transition starts in A's first cycle (as in the enumeration)
-            m.Add(A - S <= p.span - 1)
-            self.D_max = hi - lo
-            self.D = m.NewIntVar(0, hi - lo, "duration")
-            m.Add(self.D >= M - S)
+                    m.Add(S <= o.start - base).OnlyEnforceIf(x)
+                    m.Add(M >= o.end - base).OnlyEnforceIf(x)
+                    lowest = min(o.start, o.end) - p.span + 1 - base  # the spread of starts
+                    if lowest > 0:
+                        m.Add(S >= lowest).OnlyEnforceIf(x)
+            self.duration = M - S
+            self.D_max = e_hi - min(e_lo, 0)
             return
         # exact at any size: the transition's start is one of the options' starts in A's
-        # first cycle (z[s]); given it, each option is allowed or not (spread) and adds its
-        # duration's rank
+        # first cycle (z[s]); given it, each leg's allowed options (spread) and the rank of
+        # each option's end after it
         firsts = sorted({o.start for i in moving for o in opts[i] if o.start < p.tA})
-        self.z = {s0: m.NewBoolVar("") for s0 in firsts}
-        m.AddExactlyOne(list(self.z.values()))
-        durations = sorted({max(o.end - s0, 0) for i in moving for o in opts[i] for s0 in firsts})
-        self.d_rank = {d: k for k, d in enumerate(durations)}
+        self.z = {}
+        for s0 in firsts:
+            allowed = [[k for k, o in enumerate(opts[i]) if o.start >= s0 and min(o.start, o.end) - s0 < p.span]
+                       for i in moving]
+            if all(allowed):
+                self.z[s0] = (m.NewBoolVar(""), allowed)
+        if not self.z:
+            m.AddBoolOr([m.NewConstant(0)])
+            self.duration, self.D_max, self.pairs = 0, 0, []
+            return
+        m.AddExactlyOne([z for z, _ in self.z.values()])
+        durations = sorted({max(opts[i][k].end - s0, 0) for s0, (_, allowed) in self.z.items()
+                            for i, ks in zip(moving, allowed) for k in ks})
+        d_rank = {d: r for r, d in enumerate(durations)}
         self.D_max = len(durations)
-        self.D = m.NewIntVar(0, len(durations), "duration_rank")
+        D = m.NewIntVar(0, len(durations), "duration_rank")
+        self.duration = D
         self.pairs = []
-        for s0, z in self.z.items():
-            for i in moving:
-                for k, o in enumerate(opts[i]):
-                    x = self.x[i][k]
-                    if o.start < s0 or min(o.start, o.end) - s0 >= p.span:
-                        m.AddBoolOr([z.Not(), x.Not()])
-                    else:
-                        d = max(o.end - s0, 0)
-                        self.pairs.append((z, x, d))
-                        m.Add(self.D >= self.d_rank[d]).OnlyEnforceIf([z, x])
+        for s0, (z, allowed) in self.z.items():
+            for i, ks in zip(moving, allowed):
+                m.AddBoolOr([z.Not()] + [self.x[i][k] for k in ks])
+                # the longest ends first: an option at least as long as the one before needs
+                # no constraint of its own beyond the rank
+                for k in ks:
+                    d = max(opts[i][k].end - s0, 0)
+                    self.pairs.append((z, self.x[i][k], d))
+                    if d_rank[d] > 0:
+                        m.Add(D >= d_rank[d]).OnlyEnforceIf([z, self.x[i][k]])
 
     def shorter_than(self, cap: int) -> None:
         """Only transitions strictly shorter than `cap` ticks."""
         if self.direct:
-            self.m.Add(self.D <= cap - 1)
+            self.m.Add(self.duration <= cap - 1)
             return
         for z, x, d in self.pairs:
             if d >= cap:
@@ -316,6 +339,7 @@ class _Model:
         solver = cp.CpSolver()
         solver.parameters.num_workers = 1  # deterministic
         solver.parameters.max_deterministic_time = DETERMINISTIC_LIMIT
+        solver.parameters.max_memory_in_mb = MEMORY_LIMIT_MB  # (past it: not proven, never a swamped machine)
         status = solver.Solve(self.m)
         return solver, status
 
@@ -339,6 +363,8 @@ def solve_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[Leg
             m.Add(R <= rank[o.ratio]).OnlyEnforceIf(md.x[i][k])
     m.Maximize(R)
     solver, status = md.solve()
+    if status == cp.MODEL_INVALID:  # a bug of ours, not a property of the problem
+        raise SolverFailed(md.m.Validate())
     if status == cp.INFEASIBLE:
         return None
     if status not in (cp.OPTIMAL, cp.FEASIBLE):  # nothing found within the limit
@@ -352,10 +378,12 @@ def solve_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[Leg
         md.shorter_than(-best[1])  # only a strictly shorter one improves on the other shifts
     weight = p.n + 1
     if (md.D_max + 1) * weight < INT_LIMIT:
-        m.Minimize(md.D * weight + md.pauses)
+        m.Minimize(md.duration * weight + md.pauses)
     else:
-        m.Minimize(md.D)
+        m.Minimize(md.duration)
     solver2, status2 = md.solve()
+    if status2 == cp.MODEL_INVALID:
+        raise SolverFailed(md.m.Validate())
     if status2 == cp.INFEASIBLE:
         if not proven:
             p.unproven += 1
@@ -374,4 +402,4 @@ def solve_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[Leg
     return ratio, -max(max(o.end for o in sel) - first, 0), shift, sel, first
 
 
-__all__ = ["available", "installed", "solve_shift"]
+__all__ = ["SolverFailed", "available", "installed", "solve_shift"]
