@@ -433,33 +433,59 @@ def bench_transitions(quick: bool, tmp: Path) -> tuple[dict, dict, dict]:
             grid[f"{n}x{K}"] = cell
     scale_row = row("transition_scaling", "search ms on wave-gait pairs, legs x max_cycles", None, "ms", None, None,
                     None, "(reported)", None, legs=legs_list, cycles=cycles, cells=grid, limit_s=limit)
-    return lib_row, grid_row, scale_row
+
+    # (d) 24 legs, proven optimal (issue 19): a random pair over 3 cycles and a wave pair over
+    # 4, with the solver, against the enumeration alone (no solver) in the same run
+    cases = [("random24_K3", random_pair_text(random.Random(1), 24), 3), ("wave24_K4", wave_pair_text(24), 4)]
+    if quick:
+        cases = [("random8_K1", random_pair_text(random.Random(1), 8), 1), ("wave8_K2", wave_pair_text(8), 2)]
+    big_limit = 20.0 if quick else BIG_LIMIT_S
+    big = {}
+    for name, text, K in cases:
+        p = tmp / f"{name}.gait"
+        p.write_text(text)
+        solved = _timed_search_child(str(p), K, big_limit, solver=True)
+        alone = _timed_search_child(str(p), K, big_limit, solver=False)
+        big[name] = {"max_cycles": K, "solver_ms": solved[0], "solver": solved[1],
+                     "alone_ms": alone[0], "alone": alone[1]}
+    met = all(c["solver_ms"] is not None and c["solver_ms"] <= 30_000 and "proven" in c["solver"]
+              and "not proven" not in c["solver"] for c in big.values())
+    worst = max((c["solver_ms"] for c in big.values() if c["solver_ms"] is not None), default=None)
+    big_row = row("transition_24_legs", "search on 24-leg pairs with CP-SAT (slowest case)", worst, "ms",
+                  None, "ms (enumeration alone, per case below)", None, "<= 30 s each, proven optimal", met,
+                  cases=big, limit_s=big_limit)
+    return lib_row, grid_row, scale_row, big_row
 
 
 SCALING_LIMIT_S = 60.0
+BIG_LIMIT_S = 120.0
 
 
-def _search_child(path: str, K: int, conn) -> None:
+def _search_child(path: str, K: int, conn, solver: bool = True) -> None:
     from gaitdsl.transition import NoTransition, search
+    from gaitdsl.transition import solver as cp
 
+    if not solver:
+        cp.installed = lambda: False  # (this child only: the enumeration alone)
     r = gaitdsl.check([path])
     t0 = time.perf_counter()
     try:
         found = search(r.gaits["A"], r.gaits["B"], max_cycles=K)
-        outcome = f"ratio {float(found.ratio):.3f}"
+        outcome = f"ratio {float(found.ratio):.3f}, {float(found.duration):.4g} s" + (
+            ", proven" if found.proven_optimal else ", not proven")
     except NoTransition:
         outcome = "no transition"
     conn.send(((time.perf_counter() - t0) * 1e3, outcome))
     conn.close()
 
 
-def _timed_search_child(path: str, K: int, limit: float) -> tuple[float | None, str]:
+def _timed_search_child(path: str, K: int, limit: float, solver: bool = True) -> tuple[float | None, str]:
     """(ms, outcome) of one search in a child process, or (None, 'timeout') past `limit` s."""
     import multiprocessing as mp
 
     ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
     recv, send = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_search_child, args=(path, K, send), daemon=True)
+    proc = ctx.Process(target=_search_child, args=(path, K, send, solver), daemon=True)
     proc.start()
     send.close()
     try:
@@ -572,6 +598,13 @@ def print_table(doc: dict) -> None:
                     (f"{c['ms']:<8.0f}" if c["ms"] is not None else ">limit  ") for c in cells))
             print(f"  (a cell's search is stopped after {r['limit_s']:.0f} s; 'no transition' cells: "
                   + ", ".join(k for k, c in r["cells"].items() if c["outcome"] == "no transition") + ")")
+        if r["name"] == "transition_24_legs":
+            print("\n24 legs, proven optimal (each search stopped after "
+                  f"{r['limit_s']:.0f} s):")
+            for name, c in r["cases"].items():
+                ms = lambda v: f"{v / 1e3:.1f} s" if v is not None else "over the limit"  # noqa: E731
+                print(f"  {name}: with CP-SAT {ms(c['solver_ms'])} ({c['solver']}); "
+                      f"enumeration alone {ms(c['alone_ms'])} ({c['alone']})")
 
 
 def main(argv=None) -> int:
@@ -588,7 +621,7 @@ def main(argv=None) -> int:
         plan = [("cli", ["cli"], lambda: [bench_cli(args.quick)]),
                 ("stance", ["stance"], lambda: [bench_stance(args.quick)]),
                 ("table", ["table"], lambda: [bench_table(args.quick, tmp)]),
-                ("transition", ["transition_library", "transition_vs_grid", "transition_scaling"],
+                ("transition", ["transition_library", "transition_vs_grid", "transition_scaling", "transition_24_legs"],
                  lambda: list(bench_transitions(args.quick, tmp))),
                 ("player", ["player"], lambda: [bench_player(args.quick, tmp)])]
         for key, names, fn in plan:
