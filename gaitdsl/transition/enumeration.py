@@ -105,17 +105,27 @@ def _shift_grid(p: _Problem, shift: int, opts: list[list[LegOption]]) -> _Grid:
     cols = np.arange(E)
     dtype = _mask_dtype(n)
 
-    def indicators(pieces_per_leg) -> np.ndarray:
-        """[legs, E]: is each leg down on each interval, from its (start, end) pieces."""
-        marks = np.zeros((n, E + 1), dtype=np.int64)
-        for i, pieces in enumerate(pieces_per_leg):
-            for a, b in pieces:
-                if a < end:
-                    marks[i, index[a]] += 1
-                    marks[i, index[min(b, end)]] -= 1
-        return np.cumsum(marks, axis=1)[:, :E] > 0
+    grid_arr = np.array(grid, dtype=np.int64 if end < 2 ** 62 else object)
 
-    A_all, B_all = indicators(p.a_pieces), indicators(b_pieces)
+    def indicators(legs, lo, hi) -> np.ndarray:
+        """[legs, E]: is each leg down on each interval, from its pieces' (lo, hi) ticks."""
+        keep = lo < end
+        legs, lo, hi = legs[keep], lo[keep], np.minimum(hi[keep], end)
+        flat = legs * (E + 1)
+        marks = (np.bincount(flat + np.searchsorted(grid_arr, lo), minlength=n * (E + 1))
+                 - np.bincount(flat + np.searchsorted(grid_arr, hi), minlength=n * (E + 1)))
+        return np.cumsum(marks.reshape(n, E + 1), axis=1)[:, :E] > 0
+
+    def arrays(pieces_per_leg):
+        legs = np.array([i for i, pcs in enumerate(pieces_per_leg) for _ in pcs], dtype=np.int64)
+        dt = np.int64 if end < 2 ** 62 and p.horizon < 2 ** 62 else object
+        lo = np.array([a for pcs in pieces_per_leg for a, _ in pcs] + [0], dtype=dt)[:-1]
+        hi = np.array([b for pcs in pieces_per_leg for _, b in pcs] + [0], dtype=dt)[:-1]
+        return legs, lo, hi
+
+    if p._a_arrays is None:
+        p._a_arrays = arrays(p.a_pieces)
+    A_all, B_all = indicators(*p._a_arrays), indicators(*arrays(b_pieces))
     flat = [o for leg in opts for o in leg]
     sizes = [len(leg) for leg in opts]
     leg_of = np.repeat(np.arange(n), sizes)
@@ -325,7 +335,7 @@ class _Enumeration:
 
 
 def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[LegOption]],
-                    explain: bool = False, window: int | None = None):
+                    explain: bool = False, window: int | None = None, ub: int | None = None):
     """Best (ratio, -duration, shift, options, start) at this shift, and a near miss.
 
     Exact: the enumeration, or where it would need more than its work budget the solver
@@ -334,7 +344,7 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
     caller has it."""
     if any(not o for o in opts):
         return None, None
-    ub = _ratio_bound(opts)
+    ub = _ratio_bound(opts) if ub is None else ub
     if not explain and best is not None:
         if ub < best[0]:
             return None, None

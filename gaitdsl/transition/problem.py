@@ -117,10 +117,25 @@ def fastest_period(a: GaitAnalysis) -> Fraction:
     return need
 
 
+_FLIGHT_TIMES: dict[tuple, tuple] = {}  # (id(aA), id(aB), TB) -> (aA, aB, result): the search and the simple switch ask alike
+
+
 def _min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) -> list[Fraction]:
     """Per leg, the shortest retimed flight (s, exact) that keeps every joint within its max
     speed: the flight profile's peak rate over the joint's limit (`timeline.FlightProfile`,
     the same computation the checker uses)."""
+    key = (id(aA), id(aB), TB)
+    hit = _FLIGHT_TIMES.get(key)
+    if hit is not None and hit[0] is aA and hit[1] is aB:
+        return list(hit[2])
+    out = _compute_min_flight_times(aA, aB, TB)
+    if len(_FLIGHT_TIMES) > 64:
+        _FLIGHT_TIMES.pop(next(iter(_FLIGHT_TIMES)))
+    _FLIGHT_TIMES[key] = (aA, aB, tuple(out))
+    return out
+
+
+def _compute_min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) -> list[Fraction]:
     robot = aA.gait.robot
     out = []
     for i in range(len(robot.legs)):
@@ -271,6 +286,7 @@ class _Problem:
         self.monotone = is_monotone(rule)
         self.ev = Evaluator(rule, self.robot.positions, self.robot.com)
         self.valid_cache: dict[int, bool] = {}
+        self._a_arrays = None  # (enumeration._shift_grid: A's stance pieces as arrays, made once)
         self.unproven = 0  # shifts whose problem was not solved to the end (docs/language.md §8.2)
         self.lut = (np.array([self.ev.holds(m) for m in range(1 << n)], dtype=bool)
                     if n <= LUT_LEGS else None)

@@ -102,7 +102,7 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
         for window, shift, opts in group:
             if window is None:  # no combination starts in A's first cycle (`enumeration._min_window`)
                 break
-            res, _ = _evaluate_shift(p, shift, best, opts, window=window)
+            res, _ = _evaluate_shift(p, shift, best, opts, window=window, ub=ub)
             if res is not None and (best is None or (res[0], res[1]) > (best[0], best[1])):
                 best = res
     tried = len(ranked)
