@@ -19,6 +19,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from fractions import Fraction as F
+
 from hypothesis import HealthCheck, Phase, given, settings
 
 import gaitdsl
@@ -138,3 +140,65 @@ def test_random_24_leg_pair_over_3_cycles_is_proven(tmp_path):
     found = search(aA, aB, max_cycles=3)
     assert found.proven_optimal and found.ratio == 1
     _rechecks(tmp_path, found)
+
+
+NON_MONOTONE = [
+    "stance >= 3 and stance <= 5",  # counts both ways: more legs down can break it
+    "margin >= 0 m and not stance == 6",  # a margin with a non-monotone part: the table of keeping sets
+    "(stance(left) >= 1 or stance(right) >= 3) and margin >= 0 m",  # groups, `or`, a margin: clauses
+]
+
+
+@needs_solver
+@pytest.mark.parametrize("rule_text", NON_MONOTONE)
+def test_the_solver_states_every_kind_of_rule_exactly(tmp_path, rule_text):
+    """Non-monotone count rules, groups, `or`, `not` and support margins (the robot's exact
+    stance table): on random 6-leg wave pairs that keep the rule, CP-SAT on every shift finds
+    the enumeration's optimum (and actually ran)."""
+    from gaitdsl.api import rule_from_text
+
+    compared = 0
+    for seed in range(40):
+        rng = random.Random(seed)
+        legs = "\n".join(f"    leg {i + 1} at ({x}, {y}) m" for i, (x, y) in enumerate(
+            [(0.3, 0.15), (0, 0.15), (-0.3, 0.15), (0.3, -0.15), (0, -0.15), (-0.3, -0.15)]))
+        text = (f"robot bot {{\n{legs}\n    group left = 1 2 3\n    group right = 4 5 6\n"
+                "    valid when stance >= 2\n    stance pause allowed\n}\n")
+        for name in "AB":
+            order = list(range(6))
+            rng.shuffle(order)
+            offs = " ".join(str(F(order[k], 6) + F(rng.randint(0, 4), 100)) for k in range(6))
+            duty = " ".join(str(F(rng.randint(11, 14), 20)) for _ in range(6))
+            text += (f"gait {name} on bot {{ period {rng.choice(['1', '1.2'])} s offset {offs} duty {duty} "
+                     "stride 0.1 m }\n")
+        aA, aB = _load_pair(tmp_path, text, f"pair{seed}.gait")
+        rule, diags = rule_from_text(rule_text, aA.gait.robot)
+        assert rule is not None, [d.message for d in diags]
+        K = 1 + seed % 2
+
+        def best(**patch):
+            with pytest.MonkeyPatch.context() as mp:
+                for k, v in patch.items():
+                    mp.setattr(E, k, v)
+                calls = []
+                orig = solver.solve_shift
+                mp.setattr(solver, "solve_shift", lambda *a: calls.append(1) or orig(*a))
+                try:
+                    return best_transition(aA, aB, max_cycles=K, rule=rule), len(calls)
+                except NoTransition as e:
+                    return e, len(calls)
+
+        (enumerated, _), (solved, calls) = best(), best(ENUM_BUDGET=0)
+        if isinstance(enumerated, NoTransition) and type(enumerated).__name__ == "GaitBreaksRule":
+            continue  # this pair breaks the rule: nothing to compare
+        assert isinstance(enumerated, NoTransition) == isinstance(solved, NoTransition), (seed, enumerated, solved)
+        if isinstance(solved, NoTransition):
+            continue
+        assert _key(solved) == _key(enumerated), (seed, _key(solved), _key(enumerated))
+        assert solved.proven_optimal
+        if calls and not solved.simple:
+            compared += 1
+            _rechecks(tmp_path, solved, f"pair{seed}.gait")
+        if compared >= 6:
+            break
+    assert compared >= 3, f"only {compared} pairs reached the solver with a searched transition"
