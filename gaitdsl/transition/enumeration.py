@@ -197,14 +197,17 @@ class _Enumeration:
         self.bound = max(1000, _problem.MAX_CELLS // max(self.E, 1))
         self.local: _Best | None = None
         self.memo: dict[int, _Best | None] = {}
+        moving = ~np.array(p.stand, dtype=bool)[self.F_leg]
+        # can some combination spread its starts over `span` at all?
+        self.spread = bool(moving.any()) and max(self.F_first[moving]) - min(self.F_start[moving]) >= p.span
 
     def allowed(self, threshold: int, cap) -> list[np.ndarray] | None:
         """Per leg, the options that can take part at this threshold (ratio ≥ it; shorter
         than `cap`; for a monotone rule without the dominated ones, and forward checked)."""
         p, n = self.p, self.p.n
         keep = self.F_rank >= self.rank[threshold]
-        if cap is not None:
-            keep &= (self.F_end - self.F_start < cap).astype(bool)
+        if cap is not None:  # (and the transition starts in A's first cycle: nothing ends past tA + cap)
+            keep &= (self.F_end - self.F_start < cap).astype(bool) & (self.F_end < p.tA + cap).astype(bool)
         if p.monotone:
             # per leg and liftoff, the earliest qualifying touchdown dominates (options come in
             # order of touchdown: more stance and shorter). Not so for pauses: a longer one
@@ -285,50 +288,67 @@ class _Enumeration:
             if not self.truncate:  # depth first, a chunk at a time, in order
                 for k in range(0, rows, step):
                     sl = slice(k, k + step)
-                    self._extend(i, allowed, masks[sl], choice[sl], s_lo[sl], e_hi[sl], a_hi[sl], pz[sl], cap)
+                    self._extend(i, allowed, masks[sl], choice[sl], s_lo[sl], e_hi[sl],
+                                 a_hi[sl] if self.spread else a_hi, pz[sl], cap)
                 return
             keep = np.argsort(e_hi - s_lo, kind="stable")[:step] if self.small else np.arange(step)
-            masks, choice, s_lo, e_hi, a_hi, pz = (x[keep] for x in (masks, choice, s_lo, e_hi, a_hi, pz))
+            masks, choice, s_lo, e_hi, pz = (x[keep] for x in (masks, choice, s_lo, e_hi, pz))
+            if self.spread:
+                a_hi = a_hi[keep]
             rows = len(masks)
         self.work += rows * m * max(E, 1)
         if not self.truncate and self.work > self.budget:
             raise _OverBudget
-        masks = (masks[:, None, :] | self.g.bits[i][al][None, :, :]).reshape(-1, E)
-        choice = np.concatenate([np.repeat(choice, m, axis=0), np.tile(al, rows)[:, None]], axis=1)
+        # the cheap one-number tests first, on every (row, option) pair; the stance masks
+        # only for the pairs that pass them
         s_lo = np.minimum(s_lo[:, None], self.starts[i][al][None, :]).reshape(-1)
         e_hi = np.maximum(e_hi[:, None], self.ends[i][al][None, :]).reshape(-1)
-        a_hi = np.maximum(a_hi[:, None], self.firsts[i][al][None, :]).reshape(-1)
-        pz = (pz[:, None] + self.pauses[i][al][None, :]).reshape(-1)
-        ok = (a_hi - s_lo < p.span).astype(bool)
         length = e_hi - s_lo  # (a partial combination only gets longer)
-        if cap is not None:
-            ok &= (length < cap).astype(bool)
-        if self.local is not None:
-            ok &= (length <= self.local.duration).astype(bool)
         last = i == n - 1
-        if p.monotone and not last:
-            rest = self.g.dtype(((1 << n) - 1) ^ ((1 << (i + 1)) - 1))
-            ok &= _valid_rows(p, masks | rest)
-        elif last:
+        ok = None
+        if self.spread:
+            a_hi = np.maximum(a_hi[:, None], self.firsts[i][al][None, :]).reshape(-1)
+            ok = (a_hi - s_lo < p.span).astype(bool)
+        if cap is not None:
+            c = (length < cap).astype(bool)
+            ok = c if ok is None else ok & c
+        if self.local is not None:
+            c = (length <= self.local.duration).astype(bool)
+            ok = c if ok is None else ok & c
+        if last:
             # the transition starts in A's first cycle: any later start is the same
             # transition at another shift (A repeats), which the candidates hold
-            ok &= (s_lo < p.tA).astype(bool) & _valid_rows(p, masks)
-        keep = np.nonzero(ok)[0]
+            c = (s_lo < p.tA).astype(bool)
+            ok = c if ok is None else ok & c
+        keep = np.nonzero(ok)[0] if ok is not None else np.arange(rows * m)
         if not len(keep):
             return
+        parent, pick = keep // m, al[keep % m]
+        masks = masks[parent] | self.g.bits[i][pick]
+        if (p.monotone and not last) or last:
+            rest = self.g.dtype(((1 << n) - 1) ^ ((1 << (i + 1)) - 1)) if not last else self.g.dtype(0)
+            v = _valid_rows(p, masks | rest if not last else masks)
+            keep, parent, pick, masks = keep[v], parent[v], pick[v], masks[v]
+            if not len(keep):
+                return
+        choice = np.concatenate([choice[parent], pick[:, None]], axis=1)
+        pz = pz[parent] + self.pauses[i][pick]
         if last and p.order:
-            keep = keep[_order_ok(p, self.starts, choice[keep])]
+            o = _order_ok(p, self.starts, choice)
+            keep, choice, pz = keep[o], choice[o], pz[o]
             if not len(keep):
                 return
         if not last:
-            self._extend(i + 1, allowed, masks[keep], choice[keep], s_lo[keep], e_hi[keep], a_hi[keep], pz[keep],
-                         cap)
+            self._extend(i + 1, allowed, masks, choice, s_lo[keep], e_hi[keep],
+                         a_hi[keep] if self.spread else a_hi, pz, cap)
             return
-        dur = np.maximum(length[keep], 0)  # instant switches only: 0
+        length = length[keep]
+        keep = np.arange(len(keep))
+        dur = np.maximum(length, 0)  # instant switches only: 0
         if self.small:
-            k = keep[np.lexsort((pz[keep], dur.astype(np.int64)))[0]]  # stable: ties keep row order
+            k = int(np.lexsort((pz, dur.astype(np.int64)))[0])  # stable: ties keep row order
         else:
-            k = min(keep.tolist(), key=lambda r: (max(length[r], 0), pz[r], r))
+            k = min(range(len(keep)), key=lambda r: (max(length[r], 0), pz[r], r))
         cand = _Best(max(int(length[k]), 0), int(pz[k]), choice[k])
         if self.local is None or (cand.duration, cand.pauses) < (self.local.duration, self.local.pauses):
             self.local = cand
@@ -352,8 +372,15 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
             w = window if window is not None else _min_window(opts, ub, p.tA)
             if w is None or -w <= best[1]:
                 return None, None
-            # only combinations at the best ratio and shorter than the best can improve it
-            opts = [[o for o in leg if o.ratio >= ub and o.end - o.start < -best[1]] for leg in opts]
+            # only combinations at the best ratio and shorter than the best can improve it;
+            # the transition starts in A's first cycle, so nothing may end a duration after it
+            cap, late = -best[1], p.tA - best[1]
+            opts = [[o for o in leg if o.ratio >= ub and o.end - o.start < cap and o.end < late] for leg in opts]
+            if any(not o for o in opts):
+                return None, None
+            w = _min_window(opts, ub, p.tA)  # (over the options left: a tighter bound)
+            if w is None or w >= cap:
+                return None, None
         else:
             opts = [[o for o in leg if o.ratio >= best[0]] for leg in opts]
         if any(not o for o in opts):

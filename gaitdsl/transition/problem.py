@@ -459,7 +459,14 @@ class _Problem:
         return flight * self.ratio_scale[leg]
 
     def shifts(self) -> list[int]:
-        """Candidate shifts of B in [0, T_B') ticks, deterministic and sorted.
+        """Candidate shifts of B in [0, T_B') ticks, deterministic and sorted (`shift_tags`)."""
+        return sorted(self.shift_tags())
+
+    def shift_tags(self) -> dict[int, int]:
+        """Candidate shifts of B in [0, T_B') ticks, each with the earliest instant (ticks) at
+        which what it marks happens: a shift matters only to combinations whose span reaches
+        that instant, so once the best has ratio 1 and duration D, a shift tagged at T_A + D
+        or later cannot improve it (the transition starts in A's first cycle).
 
         Between two shifts at which an A event of one leg coincides with a B event of
         another, the order of all events that matter is fixed, so each combination's
@@ -500,7 +507,12 @@ class _Problem:
                 bi.add((td - self.floor[i]) % tB)
             betas.append(sorted(bi))
         a_events = [sorted({x for piece in pcs for x in piece}) for pcs in self.a_pieces]
-        cands = set()
+        cands: dict[int, int] = {}  # shift -> the earliest instant at which what it marks happens
+
+        def add(shift: int, at: int) -> None:
+            if at < cands.get(shift, at + 1):
+                cands[shift] = at
+
         for i in range(self.n):
             if last[i] is None:
                 continue
@@ -511,19 +523,20 @@ class _Problem:
                 hi = bisect.bisect_right(a_events[i], last[i])
                 for t in a_events[i][lo:hi]:
                     for b in betas[j]:
-                        cands.add((t - b) % tB)
+                        add((t - b) % tB, t)
         for i in range(self.n):
             td = int((B.offsets[i] % 1) * TB * Q)
             for t1 in self.liftoffs[i]:
-                cands.add((t1 + self.nominal_b[i] - td) % tB)
-                cands.add((t1 + self.floor[i] - td) % tB)
+                add((t1 + self.nominal_b[i] - td) % tB, t1)
+                add((t1 + self.floor[i] - td) % tB, t1)
             for t1, lo, hi in self.zero_runs[i]:
                 for x in (t1 - lo - td, t1 - hi - td):
-                    cands.update(((x - 1) % tB, x % tB, (x + 1) % tB))
+                    for d in (-1, 0, 1):
+                        add((x + d) % tB, t1)
             for t1, u in self.pause_starts[i]:
-                cands.add((t1 - u - td) % tB)  # a zero-length pause
+                add((t1 - u - td) % tB, t1)  # a zero-length pause
                 if self.allow_pause:
-                    cands.add((t1 - u - td + 1) % tB)
+                    add((t1 - u - td + 1) % tB, t1)
         if self.special:
             # (0 and the window's end too: a moving switch instant enters or leaves the window there)
             # (and A's first cycle's end, where the transition's start must be: `span`)
@@ -541,12 +554,13 @@ class _Problem:
             moving = {b for bs in betas for b in bs}
             # ±1 tick: stance is half-open, so an instant switch at the end of a stance is
             # available just before such a crossing and not at it
-            for f in fixed:
+            for f in fixed:  # (the crossing happens at f)
                 for m in moving:
                     d = f - m
-                    cands.update(((d - 1) % tB, d % tB, (d + 1) % tB))
-        cands.add(0)  # so that there is a candidate even when no event can ever coincide
-        return sorted(cands)
+                    for e in (-1, 0, 1):
+                        add((d + e) % tB, f)
+        add(0, 0)  # so that there is a candidate even when no event can ever coincide
+        return cands
 
 
 def _wrap(d: float, rotary: bool) -> float:

@@ -86,25 +86,41 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     tried = 0
     # most promising shifts first (highest ratio bound, then shortest duration bound), so
     # the bounds prune the rest
-    by_bound: dict[int, list] = {}
-    for shift in p.shifts():
-        opts = _options(p, shift)
-        if all(opts):
-            by_bound.setdefault(_ratio_bound(opts), []).append((shift, opts))
+    tags = p.shift_tags()
+
+    def relevant(shift: int) -> bool:
+        # once the best has ratio 1 (nothing beats that ratio), a shift can only improve it
+        # with a shorter transition, which ends before T_A + its duration (`shift_tags`)
+        return best is None or best[0] < p.L or tags[shift] < p.tA - best[1]
+
+    # shifts marking what happens in A's first two cycles first: they usually hold the best,
+    # whose duration then rules out most of the rest before their options are even made
+    ordered = sorted(tags)
+    stages = ([s for s in ordered if tags[s] < 2 * p.tA], [s for s in ordered if tags[s] >= 2 * p.tA])
     ranked = []
-    for ub in sorted(by_bound, reverse=True):
-        if best is not None and ub < best[0]:  # (and the duration bound is only needed where it can prune)
-            ranked.extend((None, shift, opts) for shift, opts in by_bound[ub])
-            continue
-        group = sorted(((_min_window(opts, ub, p.tA), shift, opts) for shift, opts in by_bound[ub]),
-                       key=lambda x: (x[0] is None, x[0] or 0, x[1]))
-        ranked.extend(group)
-        for window, shift, opts in group:
-            if window is None:  # no combination starts in A's first cycle (`enumeration._min_window`)
-                break
-            res, _ = _evaluate_shift(p, shift, best, opts, window=window, ub=ub)
-            if res is not None and (best is None or (res[0], res[1]) > (best[0], best[1])):
-                best = res
+    for stage in stages:
+        by_bound: dict[int, list] = {}
+        for shift in stage:
+            if not relevant(shift):
+                continue
+            opts = _options(p, shift)
+            if all(opts):
+                by_bound.setdefault(_ratio_bound(opts), []).append((shift, opts))
+        for ub in sorted(by_bound, reverse=True):
+            if best is not None and ub < best[0]:  # (and the duration bound is only needed where it can prune)
+                ranked.extend((None, shift, opts) for shift, opts in by_bound[ub])
+                continue
+            group = sorted(((_min_window(opts, ub, p.tA), shift, opts) for shift, opts in by_bound[ub]),
+                           key=lambda x: (x[0] is None, x[0] or 0, x[1]))
+            ranked.extend(group)
+            for window, shift, opts in group:
+                if window is None:  # no combination starts in A's first cycle (`enumeration._min_window`)
+                    break
+                if not relevant(shift):
+                    continue
+                res, _ = _evaluate_shift(p, shift, best, opts, window=window, ub=ub)
+                if res is not None and (best is None or (res[0], res[1]) > (best[0], best[1])):
+                    best = res
     tried = len(ranked)
     if best is None:
         # nothing valid: go again, only to find the least-bad attempt for the explanation
