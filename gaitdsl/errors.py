@@ -106,7 +106,8 @@ CODES: dict[str, ErrorCode] = _registry(
 FIXES: dict[str, str] = {
     "G101": "Delete the character, or put it in a `#` comment or a quoted label.",
     "G102": "Read the expected words in the message. A keyword glued to letters or digits "
-            "(`legs`, `leg1`) is one unknown word: separate or correct it.",
+            "(`legs`, `leg1`) is one unknown word: separate or correct it. A shape is `buehler(…)`, "
+            "`keyframes linear|cubic { … }` or the name of a `shape NAME = …`.",
     "G103": "Close every `{` with `}`; the hint says where the unclosed block opened.",
     "G104": "Save the file as UTF-8 (most editors: *Save with encoding*).",
     "G105": "Write finite numbers between 1e-100 and 1e15 in magnitude (or 0): a decimal has at most 60 "

@@ -480,6 +480,37 @@ def _hint(expected: set[str], got: str | None) -> str | None:
     return None
 
 
+_SHAPE_KIND_BEFORE = re.compile(r"(?:^|[\s{}])shape\s+[A-Za-z_][A-Za-z0-9_]*\s*=\s*([A-Za-z_][A-Za-z0-9_]*)\s*\Z")
+_SMOOTH_WORDS = ("sin", "sine", "cos", "cosine", "sinus", "sinusoid", "sinusoidal", "smooth", "spline", "wave")
+
+
+def _unknown_shape_kind(text: str, pos: int, file: str) -> Diagnostic | None:
+    """`shape hip = sine(…)`: a word that is not a shape kind, then arguments or a block.
+    The parser reads the word as a named shape and stumbles on the `(`; say what it is."""
+    m = _SHAPE_KIND_BEFORE.search(text, 0, pos)
+    if m is None:
+        return None
+    start = m.start(1)
+    line_start = text.rfind("\n", 0, start) + 1
+    if "#" in text[line_start:start] or '"' in text[line_start:start]:
+        return None  # the `shape …` is in a comment or a string
+    word = m.group(1)
+    line, col = _position(text, start)
+    span = Span(file, line, col, line, col + len(word))
+    import difflib
+
+    close = difflib.get_close_matches(word.lower(), ["buehler", "keyframes"], n=1, cutoff=0.6)
+    if close:
+        hint = f"did you mean `{close[0]}`? (keywords are lower case and spelt exactly)"
+    elif word.lower() in _SMOOTH_WORDS:
+        hint = ("for a smooth swing, list points of it as `keyframes cubic { stance 0: -20 deg stance 1: 20 deg "
+                "… }` (a periodic spline through them)")
+    else:
+        hint = ("write `buehler(sweep 40 deg, center 0 deg)` (rotary joints) or `keyframes linear "
+                "{ stance 0: ANGLE … }`; a plain name refers to a `shape NAME = …` declaration")
+    return diag("G102", f"unknown shape kind `{word}`; shapes are `buehler(…)` or `keyframes …`", span, hint)
+
+
 def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
     line, col = max(1, e.line or 1), max(1, e.column or 1)
     if isinstance(e, UnexpectedCharacters):
@@ -532,6 +563,10 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
     if got in KEYWORDS and ("NAME" in expected or "LEG_INT" in expected):
         return diag("G211", f"`{got}` is a keyword and cannot be used as a name", span,
                     "choose another name, e.g. `" + got + "_1`")
+    if tok.start_pos is not None and (got in ("(", "{") or tok.type == "INTERP"):
+        unknown = _unknown_shape_kind(text, tok.start_pos, file)
+        if unknown is not None:
+            return unknown
     msg = f"unexpected `{got}`" + (f"; expected {', '.join(exp)}" if exp else "")
     hint = _hint(expected, got)
     opened = _unclosed_brace(text[: tok.start_pos]) if tok.start_pos is not None else None
