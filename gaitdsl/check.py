@@ -499,8 +499,10 @@ class Builder:
             shape_table.append(row)
         for j, legs in unshaped.items():  # one diagnostic per joint, not one per leg
             who = "any leg" if len(legs) == n else f"leg{'s' * (len(legs) > 1)} {', '.join(legs)}"
+            joint = robot.joints[joint_names.index(j)]
+            duties = [final["duty"][ids.index(leg)] for leg in legs] if final["duty"] else None
             col.add("G307", f"gait {d.name.text!r} gives no shape for joint {j!r} of {who}",
-                    d.name.span, f"add `shape {j} = buehler(sweep 40 deg, center 0 deg)` or keyframes")
+                    d.name.span, _shape_hint(joint, duties))
         rule, rule_span = robot.rule, robot.rule_span
         if len(d.rules) > 1:
             col.add("G306", "`valid when` is set twice", d.rules[1].span, "combine the rules with `and`")
@@ -650,6 +652,30 @@ class Builder:
 def build(program: Program) -> Checked:
     """Resolve names, units and vectors of every loaded file into model objects."""
     return Builder(program).run()
+
+
+def _shape_hint(joint: Joint, duties: list | None) -> str:
+    """A shape line the joint accepts for these legs (G308 refuses buehler() on a limited
+    joint, and on a leg whose duty is 0 or 1): pasted as written, it checks."""
+    j = joint.name
+    inner = duties is None or all(0 < x < 1 for x in duties)
+    if joint.kind == "limited":
+        lo, hi = math.degrees(joint.lower), math.degrees(joint.upper)
+        a, b = f"{lo + (hi - lo) / 4:.4g}", f"{hi - (hi - lo) / 4:.4g}"
+        keys = (f"stance 0: {a} deg stance 1: {b} deg flight 1: {a} deg" if inner
+                else f"stance 0: {a} deg flight 0.5: {a} deg")
+        return (f"add `shape {j} = keyframes linear {{ {keys} }}`, with angles within [{lo:.4g}°, {hi:.4g}°]; "
+                "a limited joint takes keyframes, not buehler()")
+    if inner:
+        return (f"add `shape {j} = buehler(sweep 40 deg, center 0 deg)`, or keyframes: `shape {j} = keyframes "
+                "linear { stance 0: -20 deg stance 1: 20 deg flight 1: 340 deg }` (one revolution per cycle)")
+    has0, has1 = any(x == 0 for x in duties), any(x == 1 for x in duties)
+    keys = ("stance 0: -20 deg stance 1: 340 deg" if has1 and not has0 else
+            "flight 0: -20 deg flight 1: 340 deg" if has0 and not has1 else
+            "stance 0: -20 deg flight 0: -20 deg")
+    why = "duty 1" if has1 and not has0 else "duty 0" if has0 and not has1 else "duty 0 or 1"
+    return (f"add `shape {j} = keyframes linear {{ {keys} }}` (one revolution per cycle); buehler() needs "
+            f"0 < duty < 1, and {'this leg has' if len(duties) == 1 else 'these legs have'} {why}")
 
 
 def _did_you_mean(name: str, known: list[str], prefix: str) -> str | None:

@@ -132,7 +132,8 @@ FIXES: dict[str, str] = {
     "G305": "Keep every duty factor in [0, 1].",
     "G306": "Remove one of the two settings (a `leg ID …` override may change one leg once).",
     "G307": "Add the missing setting: every gait needs a period (or frequency), offsets, duties, "
-            "and a shape for every joint; a robot needs a leg.",
+            "and a shape for every joint (the hint gives one the joint accepts: keyframes on a limited joint); "
+            "a robot needs a leg.",
     "G308": "Use `buehler` only on a rotary joint with 0 < duty < 1; otherwise use keyframes.",
     "G309": "Keep keyframe positions in [0, 1], increasing, and make stance and flight meet.",
     "G310": "Slow the gait down (the hint gives the shortest period that fits) or reduce the sweep.",

@@ -45,3 +45,35 @@ def test_other_syntax_errors_after_a_shape_name_are_unchanged(write):
               "gait g on r { period 1 s offset 0 duty 0.5 shape hip = a 3 }\n")
     d = only(f, "G102")
     assert d.message.startswith("unexpected `3`")
+
+
+# ----------------------------------------------------------------- 8: G307 suggests a shape the joint takes
+
+def _pasted(hint: str, joint: str) -> list[str]:
+    """The `shape JOINT = …` lines a hint offers, as written."""
+    import re
+
+    return re.findall(rf"`(shape {joint} = [^`]*)`", hint)
+
+
+@pytest.mark.parametrize("duty", ["0.5", "1", "0", "0 1", "0.5 1", "0 0.5"])
+def test_missing_shape_hint_is_one_the_joint_accepts(write, duty):
+    robot = ("robot r {\n    leg 1\n    leg 2\n    joint hip rotary\n    joint knee limited(-10 deg, 50 deg)\n"
+             "    valid when always\n}\n")
+    body = f"gait g on r {{\n    period 1 s\n    offset 0\n    duty {duty}\n"
+    f = write("g.gait", robot + body + "}\n")
+    hints = {d.message.split("joint ")[1].split("'")[1]: d.hint
+             for d in gaitdsl.check([str(f)]).diagnostics if d.code == "G307"}
+    assert set(hints) == {"hip", "knee"}
+    offers = {j: _pasted(h, j) for j, h in hints.items()}
+    assert offers["hip"] and offers["knee"], hints
+    assert not any("buehler" in o for o in offers["knee"]), hints["knee"]  # G308 refuses it
+    if duty == "0.5":
+        assert "buehler" in offers["hip"][0] and "keyframes" in offers["hip"][1], hints["hip"]
+    else:  # a leg with duty 0 or 1: buehler() is refused there too
+        assert not any("buehler" in o for o in offers["hip"]), hints["hip"]
+    for hip in offers["hip"]:  # pasted as offered, each one checks
+        for knee in offers["knee"]:
+            f.write_text(robot + body + f"    {hip}\n    {knee}\n}}\n", encoding="utf-8")
+            got = [(x.code, x.message) for x in gaitdsl.check([str(f)]).diagnostics if x.code != "G331"]
+            assert got == [], (hip, knee)  # (G331: a duty-0 gait never puts a foot down, as meant here)
