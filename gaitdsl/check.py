@@ -107,6 +107,8 @@ class Builder:
         self.out = Checked(program)
         self.declared: dict[str, Declared] = {}
         self.decl_nodes: dict[str, object] = {}
+        # id(Shape) -> (the shape, kept alive so its id is not reused; its source), for G311 hints
+        self.keyframes_written: dict[int, tuple[Shape, ast.Keyframes]] = {}
 
     # names ---------------------------------------------------------
     def _declare_all(self) -> None:
@@ -390,7 +392,39 @@ class Builder:
             ok = False
         if not ok:
             return None
-        return Shape(kind=expr.interp, keys=tuple(keys), span=expr.span)
+        sh = Shape(kind=expr.interp, keys=tuple(keys), span=expr.span)
+        self.keyframes_written[id(sh)] = (sh, expr)
+        return sh
+
+    def keyframes_in_range(self, gait: str, robot: Robot, table: list[list[Shape | None]], duties) -> None:
+        """G311 for keyframes whose written angles lie outside a limited joint's range (the
+        curve through them cannot stay inside). Said here, with the source text at hand, so
+        the hint can name the unit when that is the slip (`20 rad` for `20 deg`); the
+        analysis reports the rest: cubic curves that overshoot between in-range keyframes."""
+        problems: dict[tuple, list[str]] = {}
+        for i, leg in enumerate(robot.legs):
+            for j, joint in enumerate(robot.joints):
+                sh = table[i][j]
+                if joint.kind != "limited" or joint.lower is None or sh is None or sh.kind == "buehler":
+                    continue
+                kept, written = self.keyframes_written.get(id(sh), (None, None))
+                if kept is not sh:
+                    continue
+                lo, hi = joint.lower, joint.upper
+                used = {"stance": duties[i] > 0, "flight": duties[i] < 1}  # as shapes.build_curve
+                bad = [k for k, (part, _, ang) in zip(written.keys, sh.keys)
+                       if used[part] and not lo - 1e-12 <= ang <= hi + 1e-12]
+                if not bad:
+                    continue
+                shown = ", ".join(f"`{k.part} {k.at.text}: {k.angle.text} {k.unit.name}`" for k in bad[:3])
+                shown += " …" if len(bad) > 3 else ""
+                rng = f"[{math.degrees(lo):.4g}°, {math.degrees(hi):.4g}°]"
+                message = (f"keyframe{'s' * (len(bad) > 1)} {shown} {'are' if len(bad) > 1 else 'is'} outside "
+                           f"its range {rng}")
+                problems.setdefault((joint.name, message, sh.span, _unit_hint(bad, lo, hi, rng)), []).append(leg.id)
+        for (jname, message, span, hint), legs in problems.items():
+            who = f"leg{'s' * (len(legs) > 1)} {', '.join(legs)}"
+            self.col.add("G311", f"gait {gait!r}, {who}, joint {jname}: {message}", span, hint)
 
     # gait ----------------------------------------------------------
     def gait(self, d: ast.GaitDecl) -> Gait | None:
@@ -503,6 +537,8 @@ class Builder:
             duties = [final["duty"][ids.index(leg)] for leg in legs] if final["duty"] else None
             col.add("G307", f"gait {d.name.text!r} gives no shape for joint {j!r} of {who}",
                     d.name.span, _shape_hint(joint, duties))
+        if final["duty"] is not None:
+            self.keyframes_in_range(d.name.text, robot, shape_table, final["duty"])
         rule, rule_span = robot.rule, robot.rule_span
         if len(d.rules) > 1:
             col.add("G306", "`valid when` is set twice", d.rules[1].span, "combine the rules with `and`")
@@ -652,6 +688,25 @@ class Builder:
 def build(program: Program) -> Checked:
     """Resolve names, units and vectors of every loaded file into model objects."""
     return Builder(program).run()
+
+
+def _unit_hint(bad: list, lo: float, hi: float, rng: str) -> str:
+    """For G311: when every out-of-range keyframe would be in range in the other angle unit,
+    the unit is the slip; otherwise the angles themselves are."""
+    other = {"rad": "deg", "deg": "rad"}
+    fixed = []
+    for k in bad:
+        alt = other[k.unit.name]
+        if not lo - 1e-12 <= float(k.angle.value) * ANGLE[alt] <= hi + 1e-12:
+            break
+        fixed.append(f"`{k.part} {k.at.text}: {k.angle.text} {alt}`")
+    else:
+        k = bad[0]
+        ang = float(k.angle.value) * ANGLE[k.unit.name]
+        said = f"{math.degrees(ang):.4g}°" if k.unit.name == "rad" else f"{ang:.4g} rad"
+        return (f"did you mean {', '.join(fixed[:3])}{' …' if len(fixed) > 3 else ''}? "
+                f"`{k.angle.text} {k.unit.name}` is {said}")
+    return f"the keyframe angles themselves leave the joint's range: keep each within {rng}"
 
 
 def _shape_hint(joint: Joint, duties: list | None) -> str:

@@ -137,7 +137,9 @@ FIXES: dict[str, str] = {
     "G308": "Use `buehler` only on a rotary joint with 0 < duty < 1; otherwise use keyframes.",
     "G309": "Keep keyframe positions in [0, 1], increasing, and make stance and flight meet.",
     "G310": "Slow the gait down (the hint gives the shortest period that fits) or reduce the sweep.",
-    "G311": "Keep the shape inside the joint's `limited(LO, HI)`; cubic keyframes can overshoot.",
+    "G311": "Keep every keyframe angle inside the joint's `limited(LO, HI)` (when a number is in range in "
+            "the other unit, the hint says so: `20 rad` for `20 deg`); cubic keyframes can also overshoot "
+            "between keyframes that are in range: add keyframes or use linear.",
     "G312": "Give every leg a position `at (x, y) m`, or do not use `margin`.",
     "G313": "Make the period or frequency positive.",
     "G314": "Use `buehler(sweep S, center C)` with 0 < S < 360 deg; limits must increase; speeds be positive.",

@@ -77,3 +77,45 @@ def test_missing_shape_hint_is_one_the_joint_accepts(write, duty):
             f.write_text(robot + body + f"    {hip}\n    {knee}\n}}\n", encoding="utf-8")
             got = [(x.code, x.message) for x in gaitdsl.check([str(f)]).diagnostics if x.code != "G331"]
             assert got == [], (hip, knee)  # (G331: a duty-0 gait never puts a foot down, as meant here)
+
+
+# ----------------------------------------------------------------- 6: G311 names the unit, or the overshoot
+
+LIMITED = "robot r {{\n    leg 1\n    joint knee limited({lo}, {hi})\n    valid when stance >= 0\n}}\n"
+
+
+def _g311(write, lo, hi, shape, duty="0.5"):
+    f = write("k.gait", LIMITED.format(lo=lo, hi=hi) + "gait g on r {\n    period 1 s\n    offset 0\n"
+              f"    duty {duty}\n    shape knee = {shape}\n}}\n")
+    return only(f, "G311")
+
+
+@pytest.mark.parametrize("interp", ["linear", "cubic"])
+def test_g311_value_meant_in_degrees(write, interp):
+    d = _g311(write, "-45 deg", "45 deg", f"keyframes {interp} {{ stance 0: 0 rad stance 1: 20 rad flight 1: 0 rad }}")
+    assert "`stance 1: 20 rad` is outside its range [-45°, 45°]" in d.message
+    assert d.hint.startswith("did you mean `stance 1: 20 deg`?") and "overshoot" not in d.hint
+
+
+def test_g311_value_meant_in_radians(write):
+    d = _g311(write, "10 deg", "60 deg", "keyframes linear { stance 0: 0.5 deg flight 0: 0.5 deg }")
+    assert d.hint.startswith("did you mean `stance 0: 0.5 rad`, `flight 0: 0.5 rad`?")
+
+
+def test_g311_value_out_in_either_unit(write):
+    d = _g311(write, "-45 deg", "45 deg", "keyframes linear { stance 0: 0 deg stance 1: 90 deg flight 1: 0 deg }")
+    assert "`stance 1: 90 deg` is outside" in d.message
+    assert "did you mean" not in d.hint and "overshoot" not in d.hint and "[-45°, 45°]" in d.hint
+
+
+def test_g311_unused_part_is_not_checked(write):
+    # duty 1: flight keyframes are never played, so an out-of-range one is no G311
+    f = write("k.gait", LIMITED.format(lo="-45 deg", hi="45 deg") + "gait g on r {\n    period 1 s\n    offset 0\n"
+              "    duty 1\n    shape knee = keyframes linear { stance 0: 0 deg stance 0.5: 10 deg flight 0.5: 90 deg }\n}\n")
+    assert [d.code for d in gaitdsl.check([str(f)]).errors] == []
+
+
+def test_g311_cubic_overshoot_keeps_its_hint(write):
+    d = _g311(write, "-1 rad", "1 rad",
+              "keyframes cubic { stance 0: 0 deg stance 0.2: 55 deg stance 0.4: 55 deg flight 0: 0 deg }")
+    assert "moves over" in d.message and "cubic keyframes can overshoot" in d.hint
