@@ -12,7 +12,7 @@ from html import escape
 from pathlib import Path
 
 from .errors import format_text
-from .report import legs_of, num
+from .report import airborne_text, legs_of, num, stance_range
 
 CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;margin:2rem auto;max-width:1200px;
@@ -88,9 +88,10 @@ def _gait_section(res, name: str) -> str:
     a = res.gaits[name]
     g, r, s = a.gait, a.gait.robot, a.stance
     out = [f'<section id="{escape(name)}"><h2>gait {escape(name)} on {escape(r.name)}</h2>',
-           f"<p>{_verdict_html(s)} &nbsp; {escape(s.class_name)} (stance {s.min_count}–{s.max_count}) "
+           f"<p>{_verdict_html(s)} &nbsp; {escape(s.class_name)} (stance {stance_range(s)}) "
            f"&nbsp;·&nbsp; rule: <code>{escape(s.rule)}</code>"
            + (f" &nbsp;·&nbsp; min margin {s.min_margin:.4g} m" if s.min_margin is not None else "")
+           + (f" &nbsp;·&nbsp; {escape(airborne_text(s))}" if airborne_text(s) else "")
            + f"<br>source <code>{escape(g.source)}</code> &nbsp;·&nbsp; period {num(g.period)} s "
            f"({num(g.frequency, 4)} Hz)"
            + (f" &nbsp;·&nbsp; ground speed {num(a.ground_speed, 4)} m/s" if a.ground_speed is not None else "")
@@ -117,7 +118,7 @@ def _transition_section(res, name: str) -> str:
     out = [f'<section id="{escape(name)}"><h2>transition {escape(name)} on {escape(r.name)}</h2>',
            f"<p>{_verdict_html(s)} &nbsp; {escape(t.source_gait.name)} → {escape(t.target_gait.name)}, "
            f"duration {num(ta.duration)} s"
-           + (f" &nbsp;·&nbsp; stance {s.min_count}–{s.max_count} &nbsp;·&nbsp; rule: <code>{escape(s.rule)}</code>"
+           + (f" &nbsp;·&nbsp; stance {stance_range(s)} &nbsp;·&nbsp; rule: <code>{escape(s.rule)}</code>"
               if s is not None else "")
            + f"<br>source <code>{escape(t.source)}</code> &nbsp;·&nbsp; from {escape(t.source_gait.name)} at "
            f"phase {num(t.source_phase)} (period {num(t.source_gait.period)} s) to {escape(t.target_gait.name)} "

@@ -453,7 +453,9 @@ def gait_figure(a, parts: Sequence[str] = ("legs", "footfall", "stance")):
             breaks = [float(iv.start) for iv in a.stance.intervals] + [1.0]
             _phase_ticks(last, breaks)
         s = a.stance
-        fig.suptitle(f"gait {g.name} on {robot.name}: {s.class_name} (stance {s.min_count}–{s.max_count}), "
+        from .report import stance_range
+
+        fig.suptitle(f"gait {g.name} on {robot.name}: {s.class_name} (stance {stance_range(s)}), "
                      f"{_verdict(s)}   ·   rule: {s.rule}")
     _finish_ids(fig, g.name)
     return fig

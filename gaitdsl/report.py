@@ -92,13 +92,27 @@ def num(x: Fraction | float, digits: int = 6) -> str:
 def stance_table_text(s: StanceAnalysis, robot: Robot, unit: str = "phase") -> list[str]:
     width = max(4, max(len(" ".join(legs_of(robot, iv.mask))) for iv in s.intervals))
     head = f"    {'start':>10}  {'end':>10}  {'count':>5}  {'legs down':<{width}}"
-    lines = [f"  stance intervals ({unit}):", head]
+    lines = [f"  stance intervals ({unit}):", head.rstrip()]
     bad = {(v.start, v.end) for v in s.violations}
     for iv in s.intervals:
         flag = "  ✗ invalid" if (iv.start, iv.end) in bad else ""
         lines.append(f"    {num(iv.start):>10}  {num(iv.end):>10}  {iv.count:>5}  "
-                     f"{' '.join(legs_of(robot, iv.mask)) or '—':<{width}}{flag}")
+                     f"{' '.join(legs_of(robot, iv.mask)) or '—':<{width}}{flag}".rstrip())
     return lines
+
+
+def stance_range(s: StanceAnalysis) -> str:
+    """'3' when the count never changes, else '3–5' (min–max legs down)."""
+    return str(s.min_count) if s.min_count == s.max_count else f"{s.min_count}–{s.max_count}"
+
+
+def airborne_text(s: StanceAnalysis, unit: str = "of the cycle") -> str:
+    """'airborne 0.6 of the cycle, in 1 interval' when no foot is down somewhere, else ''."""
+    gaps = [iv for iv in s.intervals if not iv.mask]
+    if not gaps:
+        return ""
+    total = sum(iv.end - iv.start for iv in gaps)
+    return f"airborne {num(total, 4)} {unit}, in {len(gaps)} interval{'s' * (len(gaps) != 1)}"
 
 
 def verdict_text(s: StanceAnalysis, short: bool = False) -> str:
@@ -125,7 +139,11 @@ def gait_text(a: GaitAnalysis) -> str:
     s = a.stance
     lines.append(f"  stance count: min {s.min_count}, max {s.max_count} → {s.class_name}")
     lines.append(f"  rule: {s.rule}")
-    margin = f" (min margin {s.min_margin:.4g} m)" if s.min_margin is not None else ""
+    air = airborne_text(s)
+    if s.min_margin is not None:  # (over the intervals with a foot down)
+        margin = f" (min margin {s.min_margin:.4g} m" + (f" with a foot down; {air})" if air else ")")
+    else:
+        margin = f" ({air})" if air else ""
     lines.append(f"  verdict: {verdict_text(s)}{margin}")
     for v in s.violations:
         lines.append(f"    [{num(v.start)}, {num(v.end)}): {v.reason}")
@@ -139,4 +157,4 @@ def gait_summary_line(a: GaitAnalysis) -> str:
     if joint_errors and s.valid:
         verdict = "joint errors"
     return (f"{a.gait.source}: gait {a.gait.name}: {verdict}, {s.class_name} "
-            f"(stance {s.min_count}–{s.max_count}, rule: {s.rule})")
+            f"(stance {stance_range(s)}, rule: {s.rule})")

@@ -25,7 +25,7 @@ from .analysis import GaitAnalysis, StanceAnalysis, analyse_intervals
 from .compile import Table, TableError
 from .errors import Diagnostic, diag
 from .model import Gait, LegSwitch, Transition
-from .report import SCHEMA_VERSION, legs_of, num, stance_json, stance_table_text, validity_json, verdict_text
+from .report import SCHEMA_VERSION, legs_of, num, stance_json, stance_range, stance_table_text, validity_json, verdict_text
 from .stance import Interval, sweep
 
 MATCH_TOLERANCE = Fraction(1, 1000)  # s: a written instant matches an event within 1 ms
@@ -618,5 +618,5 @@ def transition_summary_line(ta: TransitionAnalysis) -> str:
         return f"{t.source}: transition {t.name}: errors"
     verdict = verdict_text(ta.stance) if ta.ok or not ta.stance.valid else "errors"
     return (f"{t.source}: transition {t.name} ({t.source_gait.name} -> {t.target_gait.name}): {verdict}, "
-            f"stance {ta.stance.min_count}–{ta.stance.max_count}, {num(ta.duration, 4)} s, "
+            f"stance {stance_range(ta.stance)}, {num(ta.duration, 4)} s, "
             f"ratio {ta.ratio:.3g}")

@@ -130,23 +130,38 @@ def transition_source(found: Found, name: str, imports: list[str]) -> str:
 
 
 def parse_order(spec: str | None, robot: Robot) -> list[list[int]] | None:
-    """'1 4, 2 5, 3 6' → [[0, 3], [1, 4], [2, 5]] (groups switch in this order)."""
+    """'1 4, 2 5, 3 6' → [[0, 3], [1, 4], [2, 5]] (groups switch in this order).
+
+    Every leg of the robot is named exactly once; an empty group (`1 2,, 3`) is refused."""
     if not spec:
         return None
     from ..loader import UsageError
 
     ids = robot.leg_ids
-    groups = []
-    for part in spec.split(","):
+    groups: list[list[int]] = []
+    seen: dict[str, int] = {}
+    parts = spec.split(",")
+    for k, part in enumerate(parts):
         g = []
         for tok in part.split():
             if tok not in ids:
-                raise UsageError(f"--order names leg {tok!r}, which robot {robot.name!r} does not have")
+                raise UsageError(f"--order names leg {tok!r}, which robot {robot.name!r} does not have "
+                                 f"(its legs: {', '.join(ids)})")
+            if tok in seen:
+                raise UsageError(f"--order names leg {tok!r} twice (groups {seen[tok] + 1} and {len(groups) + 1}): "
+                                 "every leg switches once, in one group")
+            seen[tok] = len(groups)
             g.append(ids.index(tok))
-        if g:
-            groups.append(g)
-    return groups or None
-
+        if not g:
+            where = "the first" if k == 0 else "the last" if k == len(parts) - 1 else f"group {k + 1}"
+            raise UsageError(f"--order {spec!r} has an empty group ({where}): separate groups with "
+                             "one comma, e.g. \"1 4, 2 5, 3 6\"")
+        groups.append(g)
+    missing = [i for i in ids if i not in seen]
+    if missing:
+        raise UsageError(f"--order leaves out leg{'s' * (len(missing) > 1)} {', '.join(missing)}: name every leg "
+                         f"of {robot.name!r} once ({', '.join(ids)})")
+    return groups
 
 
 def _file_of(res, display: str) -> Path | None:

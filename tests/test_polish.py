@@ -1,0 +1,64 @@
+"""Issue 18's rough edges that the lead fixed (items 11, 12, 15), each reproduced first."""
+
+from __future__ import annotations
+
+import pytest
+
+import gaitdsl
+from gaitdsl.report import gait_summary_line, gait_text, stance_range
+
+
+@pytest.mark.parametrize("order,words", [
+    ("1 2,, 3 4 5 6", "empty group (group 2)"),
+    ("1 2 3, 4 5 6,", "empty group (the last)"),
+    (", 1 2 3 4 5 6", "empty group (the first)"),
+    ("1 2, 3 1, 4 5 6", "leg '1' twice"),
+    ("1 2, 3", "leaves out legs 4, 5, 6"),
+    ("1 2 3, 4 5", "leaves out leg 6"),
+])
+def test_order_refuses_empty_groups_repeated_and_missing_legs(gaitc, tmp_path, order, words):
+    """Before: `--order "LF RF,, LH"` was accepted silently, and so were a leg named twice and
+    a leg left out. Each is a usage error (exit 2) that says which, and writes nothing."""
+    out = tmp_path / "t.gait"
+    r = gaitc("transition", "@rhex/tripod.gait", "@rhex/stair.gait", "--order", order, "-o", out)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert words in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not out.exists()
+
+
+def test_a_full_order_is_still_accepted(gaitc, tmp_path):
+    r = gaitc("transition", "@rhex/tripod.gait", "@rhex/stair.gait", "--no-speed-match", "--order",
+              "1, 4, 2 5, 3 6", "-o", tmp_path / "t.gait")
+    assert r.returncode == 0, r.stderr
+
+
+def test_report_of_a_pronk_says_it_is_airborne():
+    """Before: "min margin 0.1455 m", silent about the 0.6 of the cycle with no foot down."""
+    res = gaitdsl.check(["@rhex/pronk.gait"])
+    text = gait_text(res.gaits["pronk"])
+    assert "airborne 0.6 of the cycle, in 1 interval" in text
+    assert "with a foot down" in text
+    # a gait always on the ground says nothing of the kind
+    assert "airborne" not in gait_text(gaitdsl.check(["@rhex/tripod.gait"]).gaits["tripod"])
+
+
+def test_a_constant_stance_count_reads_as_one_number(tmp_path):
+    """Before: `stance 3–3`."""
+    p = tmp_path / "wave.gait"
+    p.write_text("robot hexa {\n" + "".join(f"    leg {i}\n" for i in range(1, 7)) + "    valid when stance >= 3\n}\n"
+                 "gait even on hexa { period 1 s offset 0 0.5 0 0.5 0 0.5 duty 0.5 }\n")
+    res = gaitdsl.check([str(p)])
+    a = res.gaits["even"]
+    assert a.stance.min_count == a.stance.max_count == 3
+    assert stance_range(a.stance) == "3"
+    assert "(stance 3, rule" in gait_summary_line(a)
+    tri = gaitdsl.check(["@rhex/tripod.gait"]).gaits["tripod"]
+    assert "(stance 3–6, rule" in gait_summary_line(tri)
+
+
+def test_report_tables_have_no_trailing_spaces(gaitc):
+    for path in ("@rhex/pronk.gait", "@rhex/tripod.gait", "@rhex/transitions/walk_to_stair_left.gait"):
+        r = gaitc("report", path)
+        assert r.returncode in (0, 1), r.stderr
+        bad = [line for line in r.stdout.splitlines() if line != line.rstrip()]
+        assert not bad, (path, bad[:3])
