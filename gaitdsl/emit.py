@@ -110,7 +110,8 @@ def _c_string(s: str) -> str:
 
 
 def emit_c(report: dict, t: Table) -> bytes:
-    p = _c_ident(report["name"])
+    # the robot is in every name, so that `tripod.h` of two robots can be included together
+    p = _c_ident(f"{report['robot']}_{report['name']}")
     P = p.upper()
     word = "uint32_t" if len(t.legs) <= 32 else "uint64_t"
     L, J, S = len(t.legs), len(t.joints), t.samples
@@ -122,7 +123,7 @@ def emit_c(report: dict, t: Table) -> bytes:
     labels = report.get("leg_labels") or [None] * L
     for i, leg in enumerate(t.legs):
         lines.append(f" *   {i}: leg {leg}" + (f" ({labels[i]})" if labels[i] else ""))
-    grid = "phase k/SAMPLES" if t.kind == "gait" else f"time {P}_TIME_S[k] seconds"
+    grid = f"phase k/{P}_SAMPLES" if t.kind == "gait" else f"time {p}_time_s[k] seconds from its start"
     lines += [
         f" * Row k of each table is {grid}.",
         " * Positions in rad (unwrapped), velocities in rad/s.",
@@ -141,10 +142,17 @@ def emit_c(report: dict, t: Table) -> bytes:
         f"#define {P}_SAMPLES {S}",
         f"#define {P}_LEGS {L}",
         f"#define {P}_JOINTS {J}",
-        f"#define {P}_PERIOD_S {_r(t.period_s)}",
     ]
-    if t.kind == "transition":
-        lines.append(f"#define {P}_DURATION_S {_r(t.period_s)}")
+    if t.kind == "gait":
+        lines.append(f"#define {P}_PERIOD_S {_r(t.period_s)}")
+    else:  # what a player needs to hand over: from A at its phase, into B at its phase and period
+        lines += [f"#define {P}_DURATION_S {_r(report['duration_s'])}",
+                  f"#define {P}_SOURCE_PHASE {_r(report['source_phase'])}",
+                  f"#define {P}_SOURCE_PERIOD_S {_r(report['source_period_s'])}",
+                  f"#define {P}_TARGET_PHASE {_r(report['target_phase'])}",
+                  f"#define {P}_TARGET_PERIOD_S {_r(report['target_period_s'])}",
+                  f"#define {P}_FROM {_c_string(report['from'])}",
+                  f"#define {P}_TO {_c_string(report['to'])}"]
     lines.append("")
     if J:
         lines.append(f"/* joints: {', '.join(t.joints)} */")
@@ -196,13 +204,18 @@ def emit_yaml(report: dict, t: Table) -> bytes:
         f"{ind}samples: {t.samples}",
         f"{ind}legs: {_yaml_list(_yaml_str(x) for x in t.legs)}",
         f"{ind}joints: {_yaml_list(_yaml_str(x) for x in t.joints)}",
-        f"{ind}period_s: {_r(t.period_s)}",
     ]
     if t.kind == "gait":
+        lines.append(f"{ind}period_s: {_r(t.period_s)}")
         lines.append(f"{ind}offset: {_yaml_list(_r(x) for x in report['offset'])}")
         lines.append(f"{ind}duty: {_yaml_list(_r(x) for x in report['duty'])}")
-    else:
-        lines.append(f"{ind}duration_s: {_r(t.period_s)}")
+    else:  # what a player needs to hand over
+        lines += [f"{ind}from: {_yaml_str(report['from'])}", f"{ind}to: {_yaml_str(report['to'])}",
+                  f"{ind}source_phase: {_r(report['source_phase'])}",
+                  f"{ind}source_period_s: {_r(report['source_period_s'])}",
+                  f"{ind}target_phase: {_r(report['target_phase'])}",
+                  f"{ind}target_period_s: {_r(report['target_period_s'])}",
+                  f"{ind}duration_s: {_r(report['duration_s'])}"]
     lines.append(f"{ind}{_grid_name(t)}: {_yaml_list(_r(x) for x in t.grid)}")
     lines.append(f"{ind}contact: {_yaml_list(str(int(x)) for x in t.contact.reshape(-1))}")
     if t.joints:

@@ -426,9 +426,9 @@ def test_c_header_compiles_cleanly(tmp_path):
 #include "tripod.h"
 #include "stair.h"
 int main(void) {
-    printf("%d %d %d %u %g\\n", TROT_SAMPLES, TROT_LEGS, TROT_JOINTS, (unsigned)trot_contact[0],
-           (double)trot_position[1][0][0]);
-    return TRIPOD_LEGS == 6 && STAIR_SAMPLES == 50 && trot_duty[0] > 0.59f ? 0 : 1;
+    printf("%d %d %d %u %g\\n", BOT_TROT_SAMPLES, BOT_TROT_LEGS, BOT_TROT_JOINTS, (unsigned)bot_trot_contact[0],
+           (double)bot_trot_position[1][0][0]);
+    return RHEX_TRIPOD_LEGS == 6 && RHEX_STAIR_SAMPLES == 50 && bot_trot_duty[0] > 0.59f ? 0 : 1;
 }
 """, encoding="utf-8")
     exe = tmp_path / "main"

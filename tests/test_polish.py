@@ -62,3 +62,48 @@ def test_report_tables_have_no_trailing_spaces(gaitc):
         assert r.returncode in (0, 1), r.stderr
         bad = [line for line in r.stdout.splitlines() if line != line.rstrip()]
         assert not bad, (path, bad[:3])
+
+
+def test_c_headers_of_two_robots_can_be_included_together(gaitc, tmp_path):
+    """Before: a `tripod` on two robots gave two headers with the guard GAITC_TRIPOD_H and the
+    same TRIPOD_* / tripod_* names, so including both silently dropped the second."""
+    import shutil
+    import subprocess
+
+    other = tmp_path / "other.gait"
+    other.write_text("robot hexa {\n" + "".join(f"    leg {i}\n" for i in range(1, 7)) + "    valid when stance >= 3\n}\n"
+                     "gait tripod on hexa { period 0.5 s offset 0 0.5 0 0.5 0 0.5 duty 0.6 }\n")
+    for src, out in (("@rhex/tripod.gait", "a"), (str(other), "b")):
+        r = gaitc("compile", src, "-o", tmp_path / out, "-f", "c", "--samples", "8")
+        assert r.returncode == 0, r.stderr
+    a, b = (tmp_path / "a" / "tripod.h").read_text(), (tmp_path / "b" / "tripod.h").read_text()
+    assert "#ifndef GAITC_RHEX_TRIPOD_H" in a and "#ifndef GAITC_HEXA_TRIPOD_H" in b
+    if shutil.which("cc") is None:
+        pytest.skip("no C compiler")
+    main = tmp_path / "main.c"
+    main.write_text('#include "a/tripod.h"\n#include "b/tripod.h"\n'
+                    "int main(void) { return RHEX_TRIPOD_LEGS == 6 && HEXA_TRIPOD_LEGS == 6 && "
+                    "RHEX_TRIPOD_JOINTS == 1 && HEXA_TRIPOD_JOINTS == 0 && rhex_tripod_contact[0] != 0 ? 0 : 1; }\n")
+    cc = subprocess.run(["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-I", str(tmp_path), str(main), "-o",
+                         str(tmp_path / "main")], capture_output=True, text=True)
+    assert cc.returncode == 0, cc.stderr
+    assert subprocess.run([str(tmp_path / "main")]).returncode == 0
+
+
+def test_transition_outputs_carry_the_hand_over(gaitc, tmp_path):
+    """Before: `NAME.h` had `_PERIOD_S` holding the duration, no phases or periods, and its
+    comment named `..._TIME_S[k]` where the array is `..._time_s`; the YAML had no phases."""
+    r = gaitc("compile", "@rhex/transitions/walk_to_stair_left.gait", "-o", tmp_path, "-f", "c", "-f", "yaml",
+              "--samples", "16")
+    assert r.returncode == 0, r.stderr
+    h = (tmp_path / "walk_to_stair_left.h").read_text()
+    P = "RHEX_WALK_TO_STAIR_LEFT"
+    for name in ("DURATION_S 0.883", "SOURCE_PHASE 0.63", "SOURCE_PERIOD_S 0.53", "TARGET_PHASE 0.28625",
+                 "TARGET_PERIOD_S 0.8", 'FROM "tripod"', 'TO "stair"'):
+        assert f"#define {P}_{name}" in h, name
+    assert f"{P}_PERIOD_S" not in h and "rhex_walk_to_stair_left_time_s[k]" in h
+    y = (tmp_path / "walk_to_stair_left.yaml").read_text()
+    for line in ('from: "tripod"', 'to: "stair"', "source_phase: 0.63", "target_phase: 0.28625",
+                 "source_period_s: 0.53", "target_period_s: 0.8", "duration_s: 0.883"):
+        assert f"      {line}\n" in y, line
+    assert "period_s: 0.883" not in y.replace("duration_s: 0.883", "")
