@@ -156,8 +156,30 @@ class Builder:
                                                         and x.file in self.p.visible(key)), f"known {kind}s: "))
             return None
         known = sorted(n for n, x in self.declared.items() if x.kind == kind and x.file in self.p.visible(key))
+        hint = self._declared_elsewhere(ref.text, key) if kind == "robot" else None
         self.col.add(code, f"unknown {kind} {ref.text!r}", ref.span,
-                     _did_you_mean(ref.text, known, f"known {kind}s: "))
+                     hint or _did_you_mean(ref.text, known, f"known {kind}s: ")
+                     or (f"declare it (`robot {ref.text} {{ leg 1 … }}`) or import the file that declares it"
+                         if kind == "robot" else None))
+        return None
+
+    def _declared_elsewhere(self, robot: str, key: str) -> str | None:
+        """A G204 hint for a robot no loaded file declares: the import line, when a `.gait`
+        file next to the importing one, or a bundled library file, declares it."""
+        from pathlib import Path
+
+        from .loader import bundled_robots, robots_declared_in
+
+        here = Path(key).parent
+        near = self.__dict__.setdefault("_near", {})
+        if here not in near:
+            near[here] = robots_declared_in(here) if Path(key).is_file() else {}
+        f = near[here].get(robot)
+        if f is not None and str(f.resolve()) != key:
+            return f"it is declared in {f.name}, next to this file: add `import \"{f.name}\"`"
+        at = bundled_robots().get(robot)
+        if at is not None:
+            return f"the bundled library declares it in {at}: add `import \"{at}\"`"
         return None
 
     # robot ---------------------------------------------------------

@@ -113,10 +113,12 @@ FIXES: dict[str, str] = {
     "G105": "Write finite numbers between 1e-100 and 1e15 in magnitude (or 0): a decimal has at most 60 "
             "digits, a whole number (each part of a fraction `p/q`) at most 4000; there is no NaN or infinity.",
     "G106": "Import a `.gait` file, not a folder; check the file's permissions.",
-    "G201": "Fix the path: it is relative to the importing file, or `@lib/…` for a bundled library.",
+    "G201": "Fix the path: it is relative to the importing file, or `@lib/…` for a bundled library "
+            "(the hint lists the library's files, e.g. `@rhex/rhex.gait`).",
     "G202": "Remove one import of the cycle; move what both files need into a third file.",
     "G203": "Rename one of the two declarations; names are unique across everything loaded in a run.",
-    "G204": "Declare the robot, fix its spelling, or import the file that declares it.",
+    "G204": "Declare the robot, fix its spelling, or import the file that declares it (the hint gives the "
+            "import line when a loaded file, a file next to this one or a bundled library declares it).",
     "G205": "Use a leg id the robot declares, written exactly as declared (`01` is not `1`).",
     "G206": "Declare the group in the robot: `group NAME = LEG …`.",
     "G207": "Declare the shape (`shape NAME = …`) or import its file; a shape cannot refer to itself.",

@@ -9,7 +9,9 @@ imported from several places is loaded once.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import field
+from functools import lru_cache
 from pathlib import Path
 
 from ._record import record
@@ -142,9 +144,15 @@ def _read(path: Path, display: str, where: Span | None, col: Collector) -> str |
             return None
         data = path.read_bytes()
     except IsADirectoryError:
-        col.add("G106", f"{display} is a folder, not a .gait file", where,
-                "import one file of the folder, e.g. `import \"" + display.rstrip("/").rsplit("/", 1)[-1]
+        hint = ("import one file of the folder, e.g. `import \"" + display.rstrip("/").rsplit("/", 1)[-1]
                 + "/NAME.gait\"`")
+        if display.startswith("@") and "/" not in display.strip("/"):
+            files = _library_files(display.strip("/")[1:])
+            if files:
+                hint = (f"import one file of the library, e.g. `import \"{files[0]}\"` ({display} has "
+                        + ", ".join(f[len(display.strip('/')) + 1:] for f in files[:12])
+                        + (" …" if len(files) > 12 else "") + ")")
+        col.add("G106", f"{display} is a folder, not a .gait file", where, hint)
         return None
     except OSError as e:
         col.add("G106", f"cannot read {display}: {e.strerror}", where, "check the file's permissions")
@@ -205,12 +213,92 @@ def _load_file(prog: Program, path: Path, display: str, stack: list[str], where:
             continue
         if not exists:
             prog.diagnostics.add("G201", f"imported file not found: {imp.path}", imp.span,
-                                 f"looked for {tdisplay} (import paths are relative to the importing file)")
+                                 _not_found_hint(imp.path, target, tdisplay))
             continue
         dep = _load_file(prog, target, tdisplay, stack + [key], imp.span)
         if dep is not None and dep not in lf.imports:
             lf.imports.append(dep)
     return key
+
+
+_ROBOT_DECL = re.compile(r"\brobot\s+([A-Za-z_][A-Za-z0-9_]*)\s*\{")
+_NOT_CODE = re.compile(r'"([^"\\\n]|\\.)*"|#[^\n]*')
+MAX_SCANNED_FILES = 200  # a folder searched for a robot's declaration (a G204 hint) is read this far
+
+
+def robots_declared_in(folder: Path) -> dict[str, Path]:
+    """Robot name -> the first `.gait` file directly in `folder` that declares it, by a
+    lexical scan (comments and strings skipped), for hints about files not loaded."""
+    out: dict[str, Path] = {}
+    try:
+        files = sorted(f for f in folder.glob("*.gait") if f.is_file())[:MAX_SCANNED_FILES]
+    except OSError:
+        return out
+    for f in files:
+        try:
+            if f.stat().st_size > MAX_FILE_BYTES:
+                continue
+            text = f.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            continue
+        for m in _ROBOT_DECL.finditer(_NOT_CODE.sub(" ", text)):
+            out.setdefault(m.group(1), f)
+    return out
+
+
+@lru_cache(maxsize=None)
+def bundled_robots() -> dict[str, str]:
+    """Robot name -> the `@lib/…` file of the bundled libraries that declares it."""
+    out: dict[str, str] = {}
+    for lib in bundled_names():
+        files = _library_files(lib)  # the library's own `@lib/lib.gait` first
+        found: dict[Path, dict[str, Path]] = {}
+        for display in files:
+            folder = resolve_bundled(display).parent
+            if folder not in found:
+                found[folder] = robots_declared_in(folder)
+        where: dict[Path, list[str]] = {}
+        for names in found.values():
+            for name, f in names.items():
+                where.setdefault(f, []).append(name)
+        for display in files:
+            for name in where.get(resolve_bundled(display), ()):
+                out.setdefault(name, display)
+    return out
+
+
+def _library_files(lib: str) -> list[str]:
+    """`@lib/…` paths of the bundled library's `.gait` files: `@lib/lib.gait` (its robot, by
+    convention) first, then the others sorted, top folder before subfolders."""
+    root = library_root() / lib
+    files = sorted(("@" + f.relative_to(library_root()).as_posix() for f in root.rglob("*.gait") if f.is_file()),
+                   key=lambda f: (f != f"@{lib}/{lib}.gait", f.count("/"), f))
+    return files
+
+
+def _not_found_hint(spec: str, target: Path, tdisplay: str) -> str:
+    """G201: the likely file (`NAME` for `NAME.gait`, a close spelling), and for a bundled
+    library its files; a relative path is relative to the importing file."""
+    import difflib
+
+    if spec.startswith("@"):
+        files = _library_files(spec[1:].partition("/")[0])
+        want = spec.rstrip("/")
+        guess = want + ".gait" if want + ".gait" in files else None
+        if guess is None:
+            close = difflib.get_close_matches(want, files, n=1, cutoff=0.6)
+            guess = close[0] if close else None
+        shown = ", ".join(f.rsplit("/", 1)[-1] if f.count("/") == 1 else f.split("/", 1)[1] for f in files[:12])
+        listing = f"@{spec[1:].partition('/')[0]} has {shown}" + (" …" if len(files) > 12 else "")
+        return (f"did you mean `import \"{guess}\"`? ({listing})" if guess
+                else f"no {spec} in the bundled library; {listing}")
+    try:
+        with_ext = target.with_name(target.name + ".gait")
+        if not target.name.endswith(".gait") and with_ext.is_file():
+            return f"did you mean `import \"{spec}.gait\"`? (import paths are relative to the importing file)"
+    except (OSError, ValueError):
+        pass
+    return f"looked for {tdisplay} (import paths are relative to the importing file)"
 
 
 def _resolve_import(spec: str, importer: Path, importer_display: str) -> tuple[Path | None, str]:

@@ -119,3 +119,50 @@ def test_g311_cubic_overshoot_keeps_its_hint(write):
     d = _g311(write, "-1 rad", "1 rad",
               "keyframes cubic { stance 0: 0 deg stance 0.2: 55 deg stance 0.4: 55 deg flight 0: 0 deg }")
     assert "moves over" in d.message and "cubic keyframes can overshoot" in d.hint
+
+
+# ----------------------------------------------------------------- 9: imports
+
+def test_g201_bundled_path_lists_the_library_and_suggests_the_file(write):
+    f = write("a.gait", 'import "@rhex/rhex"\nimport "@rhex/tripd.gait"\nrobot r { leg 1 }\n')
+    d1, d2 = [d for d in gaitdsl.check([str(f)]).diagnostics if d.code == "G201"]
+    assert d1.hint.startswith('did you mean `import "@rhex/rhex.gait"`?')
+    assert "@rhex has rhex.gait, " in d1.hint and "walks.gait" in d1.hint and "relative to the importing" not in d1.hint
+    assert d2.hint.startswith('did you mean `import "@rhex/tripod.gait"`?')
+
+
+def test_g201_relative_path_without_extension(write):
+    write("robot.gait", "robot r { leg 1 }\n")
+    f = write("a.gait", 'import "robot"\nimport "nothing.gait"\n')
+    d1, d2 = [d for d in gaitdsl.check([str(f)]).diagnostics if d.code == "G201"]
+    assert d1.hint.startswith('did you mean `import "robot.gait"`?')
+    assert "relative to the importing file" in d2.hint
+
+
+def test_g106_bundled_folder_lists_its_files(write):
+    f = write("a.gait", 'import "@rhex"\nrobot r { leg 1 }\n')
+    [d] = [d for d in gaitdsl.check([str(f)]).diagnostics if d.code == "G106"]
+    assert d.hint.startswith('import one file of the library, e.g. `import "@rhex/rhex.gait"`') and "tripod.gait" in d.hint
+
+
+def test_g204_robot_of_a_bundled_library(write):
+    f = write("a.gait", "gait g on rhex { period 1 s offset 0 duty 1 }\n")
+    d = only(f, "G204")
+    assert d.hint.endswith('add `import "@rhex/rhex.gait"`')
+    # pasted as offered, the import resolves the robot
+    f.write_text('import "@rhex/rhex.gait"\n' + f.read_text(encoding="utf-8"), encoding="utf-8")
+    assert "G204" not in [d.code for d in gaitdsl.check([str(f)]).diagnostics]
+
+
+def test_g204_robot_of_a_file_next_to_this_one(write):
+    write("robots.gait", "# robot decoy { leg 1 }\nrobot quad { leg 1 }\n")
+    f = write("walk.gait", "gait g on quad { period 1 s offset 0 duty 1 }\ngait h on decoy { period 1 s offset 0 duty 1 }\n")
+    res = gaitdsl.check([str(f)])
+    d1, d2 = [d for d in res.diagnostics if d.code == "G204"]
+    assert d1.hint.endswith('add `import "robots.gait"`')
+    assert "robots.gait" not in d2.hint and "robot decoy {" in d2.hint  # a comment declares nothing
+
+
+def test_g204_unknown_robot_with_nothing_to_suggest(write):
+    f = write("walk.gait", "gait g on quad { period 1 s offset 0 duty 1 }\n")
+    assert "declare it (`robot quad { leg 1 … }`)" in only(f, "G204").hint
