@@ -131,10 +131,16 @@ def analyse(gait: Gait) -> GaitAnalysis:
                            gait.span, "make stride ∝ duty (γ = τ f / δ, paper eq. 9)"))
     curves: list[list[Curve]] = []
     failed = False
-    joint_problems: dict[tuple, list[str]] = {}  # (code, joint, message, span, hint) -> legs
+    joint_problems: dict[tuple, list[str]] = {}  # (code, joint, message, span, hint, notes) -> legs
 
     def problem(code, leg, joint, message, span, hint=None):
-        joint_problems.setdefault((code, joint.name, message, span or gait.span, hint), []).append(leg.id)
+        notes: tuple[str, ...] = ()
+        if span is not None and gait.span is not None and span.file != gait.span.file:
+            # a named shape declared in another file: point at the gait that plays it, and
+            # say where the shape is
+            notes = (f"the shape is declared at {span.file}:{span.line}:{span.column}",)
+            span = gait.span
+        joint_problems.setdefault((code, joint.name, message, span or gait.span, hint, notes), []).append(leg.id)
 
     f = float(gait.frequency)
     for i, leg in enumerate(robot.legs):
@@ -162,8 +168,8 @@ def analyse(gait: Gait) -> GaitAnalysis:
                             f"outside its range [{math.degrees(joint.lower):.4g}°, {math.degrees(joint.upper):.4g}°]",
                             shape.span, "cubic keyframes can overshoot between keyframes; add keyframes or use linear")
         curves.append(row)
-    for (code, jname, message, span, hint), legs in joint_problems.items():
+    for (code, jname, message, span, hint, notes), legs in joint_problems.items():
         who = f"leg{'s' * (len(legs) > 1)} {', '.join(legs)}"
-        ds.append(diag(code, f"gait {gait.name!r}, {who}, joint {jname}: {message}", span, hint))
+        ds.append(diag(code, f"gait {gait.name!r}, {who}, joint {jname}: {message}", span, hint, notes))
     out.curves = [] if failed else curves
     return out

@@ -107,3 +107,15 @@ def test_transition_outputs_carry_the_hand_over(gaitc, tmp_path):
                  "source_period_s: 0.53", "target_period_s: 0.8", "duration_s: 0.883"):
         assert f"      {line}\n" in y, line
     assert "period_s: 0.883" not in y.replace("duration_s: 0.883", "")
+
+
+def test_a_warning_on_a_shape_from_another_file_points_at_the_gait(gaitc, tmp_path):
+    """Before: G310 for gait `fast` (fast.gait) pointed at the shape in dog.gait only."""
+    (tmp_path / "dog.gait").write_text("robot dog {\n    leg LF\n    leg RF\n    leg LH\n    leg RH\n"
+                                       "    joint hip rotary max speed 10 rad/s\n    valid when stance >= 2\n}\n"
+                                       "shape spin = buehler(sweep 60 deg, center 0 deg)\n")
+    (tmp_path / "fast.gait").write_text('import "dog.gait"\ngait fast on dog {\n    period 0.1 s\n'
+                                        "    offset 0 0.5 0.5 0\n    duty 0.6\n    shape hip = spin\n}\n")
+    r = gaitc("check", "validity", "fast.gait", cwd=tmp_path)
+    assert "fast.gait:2:6: warning[G310]" in r.stderr, r.stderr
+    assert "note: the shape is declared at dog.gait:9:" in r.stderr
