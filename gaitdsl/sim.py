@@ -184,12 +184,16 @@ def build_xml(hips: list[tuple[float, float]], p: SimParams, terrain: str = "fla
     <texture name="grid" type="2d" builtin="checker" rgb1=".85 .85 .85" rgb2=".7 .7 .7" width="256" height="256"/>
     <material name="grid" texture="grid" texrepeat="20 20"/>
   </asset>
-  <visual><global offwidth="640" offheight="480"/></visual>
+  <visual><global offwidth="640" offheight="480"/><quality shadowsize="4096"/></visual>
   <worldbody>
-    <light pos="0 0 4" dir="0 0 -1" directional="true"/>
+    <!-- a shadowless sun for the whole floor, and a spot over the robot for its shadow: a
+         shadow map stretched over the whole floor is too coarse and speckles it with acne -->
+    <light pos="0 0 4" dir="0 0 -1" directional="true" castshadow="false" diffuse=".7 .7 .7"/>
     {_terrain_xml(p, terrain)}
     <body name="torso" pos="0 0 {z0:.5f}">
       <freejoint name="root"/>
+      <light name="spot" mode="trackcom" pos="0 0 2.5" dir="0 0 -1" cutoff="35" exponent="2" diffuse=".35 .35 .35"
+             castshadow="true"/>
       <geom name="torso" type="box" size="{hx} {hy} {hz}" mass="{p.body_mass_kg}" contype="2" conaffinity="1"
             rgba=".2 .35 .6 1"/>
       {legs_xml}

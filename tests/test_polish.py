@@ -119,3 +119,18 @@ def test_a_warning_on_a_shape_from_another_file_points_at_the_gait(gaitc, tmp_pa
     r = gaitc("check", "validity", "fast.gait", cwd=tmp_path)
     assert "fast.gait:2:6: warning[G310]" in r.stderr, r.stderr
     assert "note: the shape is declared at dog.gait:9:" in r.stderr
+
+
+@pytest.mark.sim
+def test_a_rendered_frame_has_no_shadow_acne_on_the_floor(gaitc, tmp_path):
+    """Before: black triangles speckled the far floor (a directional light's shadow map
+    stretched over the whole plane). The band of floor above the robot is now free of them."""
+    pytest.importorskip("mujoco")
+    import matplotlib.image as mpimg
+
+    frame = tmp_path / "frame.png"
+    r = gaitc("simulate", "@rhex/tripod.gait", "--render", frame)
+    assert r.returncode == 0 and frame.exists(), r.stderr
+    lum = mpimg.imread(str(frame))[..., :3].mean(axis=2)
+    band = lum[60:180]  # the floor between the horizon and the robot (the camera follows it)
+    assert int((band < 0.2).sum()) == 0
