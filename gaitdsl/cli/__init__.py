@@ -20,10 +20,55 @@ import typer
 from ..errors import format_text
 from ..loader import UsageError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+
+def _tidy_params(params):
+    """Help as command-line conventions have it, with any typer from 0.12 on.
+
+    The help is plain (rich_markup_mode=None): click's formatter wraps help text between
+    words and never splits an option's name or value (rich's tables fold a long value name
+    mid-word), and it shows a flag with no value (typer 0.2x's rich panels print `<bool>`
+    after flags, which take none). Each argument and valued option has a metavar saying what
+    it takes; typer 0.2x also prints an argument's Python type (`<list[str]>`) after it, so
+    where a metavar is given the type is left out."""
+    for p in params:
+        if getattr(p, "param_type_name", None) == "argument" and p.metavar and hasattr(p, "display_type_rich"):
+            p.display_type_rich = lambda ctx=None: None
+    return params
+
+
+class _Command(typer.core.TyperCommand):
+    def get_params(self, ctx):
+        return _tidy_params(super().get_params(ctx))
+
+
+class _Group(typer.core.TyperGroup):
+    def get_params(self, ctx):
+        return _tidy_params(super().get_params(ctx))
+
+
+_CONTEXT = {"help_option_names": ["-h", "--help"]}
+app = typer.Typer(cls=_Group, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
+                  context_settings=_CONTEXT,
                   help="gaitc: check, compile, plot and transition gaits written in the .gait language.")
-check_app = typer.Typer(add_completion=False, no_args_is_help=True, help="Checks.")
+check_app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                        context_settings=_CONTEXT, help="Checks.")
 app.add_typer(check_app, name="check")
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        from .. import __version__
+
+        typer.echo(f"gaitc {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", "-V", callback=_show_version, is_eager=True,
+                                 help="Print gaitc's version and exit."),
+) -> None:
+    pass
 
 
 class Fmt(str, Enum):
@@ -87,10 +132,10 @@ def _guard(fn):
     raise typer.Exit(code)
 
 
-@check_app.command("validity")
+@check_app.command("validity", cls=_Command, short_help="Say exactly whether each gait and transition is valid.")
 def check_validity(
-    paths: List[str] = typer.Argument(..., help="Files or folders (@rhex names a bundled library)."),
-    format: Fmt = typer.Option(Fmt.text, "--format", help="text or json."),
+    paths: List[str] = typer.Argument(..., metavar="PATH", help="Files or folders (@rhex names a bundled library)."),
+    format: Fmt = typer.Option(Fmt.text, "--format", metavar="text|json", help="text or json."),
 ) -> None:
     """Say, exactly, whether every instant of each gait and transition is supported."""
 
@@ -118,11 +163,12 @@ def check_validity(
     _guard(body)
 
 
-@app.command("report")
+@app.command("report", cls=_Command, short_help="Stance-count table, class, speeds and verdict per gait.")
 def report(
-    paths: List[str] = typer.Argument(..., help="Files or folders (@rhex names a bundled library)."),
-    format: Fmt = typer.Option(Fmt.text, "--format", help="text or json."),
-    html: Optional[Path] = typer.Option(None, "--html", help="Also write an offline HTML page with figures."),
+    paths: List[str] = typer.Argument(..., metavar="PATH", help="Files or folders (@rhex names a bundled library)."),
+    format: Fmt = typer.Option(Fmt.text, "--format", metavar="text|json", help="text or json."),
+    html: Optional[Path] = typer.Option(None, "--html", metavar="FILE",
+                                        help="Also write an offline HTML page with figures."),
 ) -> None:
     """Show each gait's stance-count table (paper Fig. 5/6), class, speeds and verdict."""
 
@@ -153,12 +199,13 @@ def report(
     _guard(body)
 
 
-@app.command("compile")
+@app.command("compile", cls=_Command, short_help="Write checked lookup tables (json, csv, npz, C, yaml).")
 def compile_cmd(
-    paths: List[str] = typer.Argument(..., help="Files or folders (@rhex names a bundled library)."),
-    out: Path = typer.Option(Path("."), "-o", "--out", help="Output folder."),
-    formats: List[OutFmt] = typer.Option([OutFmt.json], "-f", "--format", help="json, csv, npz, c, yaml (repeatable)."),
-    samples: int = typer.Option(1000, "--samples", help="Samples per table."),
+    paths: List[str] = typer.Argument(..., metavar="PATH", help="Files or folders (@rhex names a bundled library)."),
+    out: Path = typer.Option(Path("."), "-o", "--out", metavar="DIR", help="Output folder."),
+    formats: List[OutFmt] = typer.Option([OutFmt.json], "-f", "--format", metavar="FORMAT",
+                                         help="json, csv, npz, c or yaml; repeat for several (-f c -f yaml)."),
+    samples: int = typer.Option(1000, "--samples", metavar="N", help="Samples per table."),
     allow_invalid: bool = typer.Option(False, "--allow-invalid", help="Compile invalid gaits too."),
 ) -> None:
     """Write checked lookup tables, DIR/NAME.EXT per gait or transition, atomically."""
@@ -185,33 +232,39 @@ def compile_cmd(
     _guard(body)
 
 
-@app.command("transition")
+@app.command("transition", cls=_Command, short_help="Generate a verified transition from gait A to gait B.")
 def transition_cmd(
-    a: Optional[str] = typer.Argument(None, help="File with the source gait."),
-    b: Optional[str] = typer.Argument(None, help="File with the target gait."),
-    from_: Optional[str] = typer.Option(None, "--from", help="Source gait name (when A has several)."),
-    to: Optional[str] = typer.Option(None, "--to", help="Target gait name (when B has several)."),
-    out: Optional[Path] = typer.Option(None, "-o", "--out", help="Output .gait file (default FROM_to_TO.gait), "
-                                       "or with --all the output folder (default: the current one)."),
-    format: Fmt = typer.Option(Fmt.text, "--format", help="text or json (not with --all)."),
-    all_: Optional[str] = typer.Option(None, "--all", help="Every ordered pair of gaits on the same robot in this "
-                                       "folder, and OUT/SUMMARY.md. A gait that is not valid is reported and its "
-                                       "pairs skipped (exit 1 at the end); a folder that does not load stops the run."),
+    a: Optional[str] = typer.Argument(None, metavar="A", help="File with the source gait."),
+    b: Optional[str] = typer.Argument(None, metavar="B", help="File with the target gait."),
+    from_: Optional[str] = typer.Option(None, "--from", metavar="NAME", help="Source gait name (when A has several)."),
+    to: Optional[str] = typer.Option(None, "--to", metavar="NAME", help="Target gait name (when B has several)."),
+    out: Optional[Path] = typer.Option(None, "-o", "--out", metavar="PATH",
+                                       help="Output .gait file (default FROM_to_TO.gait), "
+                                            "or with --all the output folder (default: the current one)."),
+    format: Fmt = typer.Option(Fmt.text, "--format", metavar="text|json", help="text or json (not with --all)."),
+    all_: Optional[str] = typer.Option(None, "--all", metavar="DIR",
+                                       help="Every ordered pair of gaits on the same robot in this folder, and "
+                                            "OUT/SUMMARY.md. A gait that is not valid is reported and its pairs "
+                                            "skipped (exit 1 at the end); a folder that does not load stops the run."),
     no_speed_match: bool = typer.Option(False, "--no-speed-match", help="Run B at its own period."),
-    max_cycles: int = typer.Option(3, "--max-cycles", help="Cycles of each gait in which legs may switch: "
-                                   "1 to 8; outside that range, a usage error (exit 2)."),
-    order: Optional[str] = typer.Option(None, "--order", help="Switching order constraint, e.g. '1 4, 2 5, 3 6'."),
-    rule: Optional[str] = typer.Option(None, "--rule", help="Check the transition against this rule instead of "
-                                       "the default one (docs/language.md 8.2): a rule as written after `valid "
-                                       "when`, e.g. 'stance >= 2 and stance(left) >= 1', read against the source "
-                                       "gait's robot (its groups; margin needs leg positions), and written as the "
-                                       "file's `valid when`. With --all, read against each robot. A bad rule is "
-                                       "a located diagnostic (--rule:LINE:COL), exit 1."),
+    max_cycles: int = typer.Option(3, "--max-cycles", metavar="K", show_default=False,
+                                   help="Cycles of each gait in which legs may switch: 1 to 8 "
+                                        "(default 3); outside that range, a usage error (exit 2)."),
+    order: Optional[str] = typer.Option(None, "--order", metavar="ORDER",
+                                        help="Switching order constraint, e.g. '1 4, 2 5, 3 6'."),
+    rule: Optional[str] = typer.Option(None, "--rule", metavar="RULE",
+                                       help="Check the transition against this rule instead of "
+                                            "the default one (docs/language.md 8.2): a rule as written after `valid "
+                                            "when`, e.g. 'stance >= 2 and stance(left) >= 1', read against the source "
+                                            "gait's robot (its groups; margin needs leg positions), and written as the "
+                                            "file's `valid when`. With --all, read against each robot. A bad rule is "
+                                            "a located diagnostic (--rule:LINE:COL), exit 1."),
     include_dynamic: bool = typer.Option(False, "--include-dynamic", help="With --all: include `valid when always` "
                                          "gaits. Left out by default, and the run says so; exit 1 when that "
                                          "leaves no pair."),
-    jobs: int = typer.Option(0, "--jobs", help="With --all: worker processes (0 = one per core)."),
-    name: Optional[str] = typer.Option(None, "--name", help="Name of the transition (default FROM_to_TO)."),
+    jobs: int = typer.Option(0, "--jobs", metavar="N", help="With --all: worker processes (0 = one per core)."),
+    name: Optional[str] = typer.Option(None, "--name", metavar="NAME",
+                                       help="Name of the transition (default FROM_to_TO)."),
     no_pause: bool = typer.Option(False, "--no-pause", help="Use retimed flights only, even where pauses are allowed."),
 ) -> None:
     """Generate a verified transition from gait A to gait B (paper section IV-B).
@@ -230,12 +283,15 @@ def transition_cmd(
     _guard(body)
 
 
-@app.command("plot")
+@app.command("plot", cls=_Command, short_help="Draw leg diagrams, footfalls, stance counts, transitions.")
 def plot_cmd(
-    path: Optional[str] = typer.Argument(None, help="A .gait file (gait or transition)."),
-    out: Optional[Path] = typer.Option(None, "-o", "--out", help="OUT.png or OUT.svg (a folder with --all)."),
-    name: Optional[str] = typer.Option(None, "--name", help="Which declaration, when the file has several."),
-    all_: Optional[str] = typer.Option(None, "--all", help="Plot every gait and transition under this folder."),
+    path: Optional[str] = typer.Argument(None, metavar="PATH", help="A .gait file (gait or transition)."),
+    out: Optional[Path] = typer.Option(None, "-o", "--out", metavar="OUT",
+                                       help="OUT.png or OUT.svg (a folder with --all)."),
+    name: Optional[str] = typer.Option(None, "--name", metavar="NAME",
+                                       help="Which declaration, when the file has several."),
+    all_: Optional[str] = typer.Option(None, "--all", metavar="DIR",
+                                       help="Plot every gait and transition under this folder."),
 ) -> None:
     """Draw the paper's figures: leg diagram, footfalls, stance count, transitions."""
 
@@ -247,17 +303,22 @@ def plot_cmd(
     _guard(body)
 
 
-@app.command("simulate")
+@app.command("simulate", cls=_Command, short_help="Play a gait or transition on a MuJoCo model (needs [sim]).")
 def simulate_cmd(
-    path: str = typer.Argument(..., help="A .gait file with a gait or a transition (@rhex/tripod.gait)."),
-    duration: Optional[float] = typer.Option(None, "--duration", help="Seconds simulated (default 3; a "
-                                             "transition: 1 s of its source gait, the switch, then 2 s, or 10 s on stairs)."),
-    terrain: str = typer.Option("flat", "--terrain", help="flat or stairs."),
-    name: Optional[str] = typer.Option(None, "--name", help="Which declaration, when the file has several."),
+    path: str = typer.Argument(..., metavar="PATH",
+                               help="A .gait file with a gait or a transition (@rhex/tripod.gait)."),
+    duration: Optional[float] = typer.Option(None, "--duration", metavar="SECONDS",
+                                             help="Seconds simulated (default 3; a transition: 1 s of its source "
+                                                  "gait, the switch, then 2 s, or 10 s on stairs)."),
+    terrain: str = typer.Option("flat", "--terrain", metavar="flat|stairs", help="flat or stairs."),
+    name: Optional[str] = typer.Option(None, "--name", metavar="NAME",
+                                       help="Which declaration, when the file has several."),
     json_: bool = typer.Option(False, "--json", help="Print the report as JSON."),
-    render: Optional[Path] = typer.Option(None, "--render", help="Save the last frame as a PNG (MuJoCo EGL)."),
-    video: Optional[Path] = typer.Option(None, "--video", help="Record the run: OUT.gif, or OUT.mp4 where ffmpeg "
-                                         "is installed (25 frames per simulated second)."),
+    render: Optional[Path] = typer.Option(None, "--render", metavar="FILE",
+                                          help="Save the last frame as a PNG (MuJoCo EGL)."),
+    video: Optional[Path] = typer.Option(None, "--video", metavar="FILE",
+                                         help="Record the run: OUT.gif, or OUT.mp4 where ffmpeg "
+                                              "is installed (25 frames per simulated second)."),
 ) -> None:
     """Play a gait or transition on a RHex-like MuJoCo model; report speed, roll, pitch, falls."""
 
@@ -293,7 +354,7 @@ def simulate_cmd(
 
 def main() -> None:  # console entry point
     try:
-        app()
+        app(prog_name="gaitc")
         code = 0
     except SystemExit as e:
         code = e.code
