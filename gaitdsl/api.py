@@ -7,6 +7,8 @@ does not pay for them at start-up.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from dataclasses import field
 from pathlib import Path
 
@@ -93,9 +95,10 @@ def table_of(res: Result, name: str, samples: int = DEFAULT_SAMPLES) -> Table:
     return transition_table(res.transitions[name], samples)
 
 
-# Every output of a run is built in memory before any is written (so a failure writes
-# nothing); with all five formats that is about 200 bytes per table value.
-MAX_TABLE_VALUES = 2_000_000
+# One table is built in memory at a time and its outputs go to temporary files at once
+# (`emit.write_all`; nothing is renamed into place before all are written, so a failure
+# still writes nothing); with all five formats that is about 200 bytes per table value.
+MAX_TABLE_VALUES = 2_000_000  # per table (samples x legs x joints)
 
 INVALIDITY = ("G320", "G407")  # what --allow-invalid lets through
 
@@ -105,8 +108,9 @@ def blocking_errors(res: Result, allow_invalid: bool) -> list[Diagnostic]:
 
 
 def compile_outputs(res: Result, out_dir: Path, formats: list[str], samples: int = DEFAULT_SAMPLES,
-                    allow_invalid: bool = False) -> list[tuple[Path, bytes]]:
-    """Bytes of every requested output; empty when anything blocks compilation."""
+                    allow_invalid: bool = False) -> list[tuple[Path, Callable[[], bytes]]]:
+    """Every requested output, as (path, a function making its bytes); empty when anything
+    blocks compilation. `emit.write_all` writes them all or none."""
     from .emit import EXTENSIONS, FORMATS, emit
 
     if not 1 <= samples <= MAX_SAMPLES:
@@ -116,18 +120,24 @@ def compile_outputs(res: Result, out_dir: Path, formats: list[str], samples: int
             raise UsageError(f"unknown format {f!r}; formats: {', '.join(FORMATS)}")
     if blocking_errors(res, allow_invalid):
         return []
-    values = sum(samples * _cells(res, name) for name in res.reported)
-    if values > MAX_TABLE_VALUES:
-        raise UsageError(f"the tables would hold {values:,} values (samples x legs x joints, over "
-                         f"{len(res.reported)} gait(s) and transition(s)); the limit per run is "
-                         f"{MAX_TABLE_VALUES:,}: lower --samples or compile fewer files at a time")
-    outputs: list[tuple[Path, bytes]] = []
     for name in res.reported:
-        table = table_of(res, name, samples)
-        report = _report(res, name)
-        for f in formats:
-            outputs.append((out_dir / f"{name}.{EXTENSIONS[f]}", emit(f, report, table)))
-    return outputs
+        values = samples * _cells(res, name)
+        if values > MAX_TABLE_VALUES:
+            raise UsageError(f"the table of {name!r} would hold {values:,} values (samples x legs x joints); "
+                             f"the limit per table is {MAX_TABLE_VALUES:,}: lower --samples")
+    made: dict[str, tuple] = {}  # the one table being written: (table, report) of one name
+
+    def output(name: str, fmt: str) -> bytes:
+        if name not in made:
+            made.clear()  # (the previous table's outputs are on disk already)
+            made[name] = (table_of(res, name, samples), _report(res, name))
+        table, report = made[name]
+        return emit(fmt, report, table)
+
+    # (path, a function making its bytes): `emit.write_all` makes and writes them in order,
+    # one table at a time
+    return [(out_dir / f"{name}.{EXTENSIONS[f]}", functools.partial(output, name, f))
+            for name in res.reported for f in formats]
 
 
 def _cells(res: Result, name: str) -> int:

@@ -267,8 +267,10 @@ def remove_stale_temps(folder: Path) -> list[Path]:
     return removed
 
 
-def write_all(outputs: list[tuple[Path, bytes]]) -> None:
-    """Write every (path, bytes) or none: temp files first, then renames.
+def write_all(outputs) -> None:
+    """Write every (path, bytes) or none: temp files first, then renames. The bytes may be a
+    function making them, called in order just before its temp file is written, so that a
+    run's outputs need not all be in memory at once.
 
     Temps are hidden, `.NAME.PID.XXXX.tmp`, beside their targets (a rename is atomic only
     within one file system). A run that is killed between the two steps can leave them;
@@ -278,6 +280,8 @@ def write_all(outputs: list[tuple[Path, bytes]]) -> None:
         remove_stale_temps(folder)
     try:
         for path, data in outputs:
+            if callable(data):
+                data = data()
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
             temps.append((tmp, path))

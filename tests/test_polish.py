@@ -134,3 +134,40 @@ def test_a_rendered_frame_has_no_shadow_acne_on_the_floor(gaitc, tmp_path):
     lum = mpimg.imread(str(frame))[..., :3].mean(axis=2)
     band = lum[60:180]  # the floor between the horizon and the robot (the camera follows it)
     assert int((band < 0.2).sum()) == 0
+
+
+def test_the_value_bound_is_per_table_not_per_run(tmp_path, monkeypatch):
+    """Before: `gaitc compile @rise` was refused ("the tables would hold 4,332,000 values …;
+    the limit per run is 2,000,000"). The bound now protects one table; a run of many is
+    written one table at a time, still all or nothing."""
+    from gaitdsl import api
+    from gaitdsl.loader import UsageError
+
+    one = 200 * 6 * 1  # 200 samples of a 6-leg, 1-joint gait
+    monkeypatch.setattr(api, "MAX_TABLE_VALUES", one)
+    res, paths = api.compile_paths(["@rhex/tripod.gait", "@rhex/stair.gait"], tmp_path / "o", ["json", "npz"],
+                                   samples=200)
+    assert sorted(p.name for p in paths) == ["stair.json", "stair.npz", "tripod.json", "tripod.npz"]
+    assert all(p.exists() for p in paths)
+    with pytest.raises(UsageError, match="the table of 'tripod' would hold 1,206 values"):
+        api.compile_paths(["@rhex/tripod.gait"], tmp_path / "p", ["json"], samples=201)
+    assert not (tmp_path / "p").exists()
+
+
+def test_a_table_that_fails_midway_writes_nothing(tmp_path, monkeypatch):
+    """Tables are made one at a time now: a failure on the second leaves no file of the first."""
+    from gaitdsl import api
+
+    calls = []
+    real = api.table_of
+
+    def failing(res, name, samples):
+        calls.append(name)
+        if len(calls) == 2:
+            raise RuntimeError("simulated failure")
+        return real(res, name, samples)
+
+    monkeypatch.setattr(api, "table_of", failing)
+    with pytest.raises(RuntimeError):
+        api.compile_paths(["@rhex/tripod.gait", "@rhex/stair.gait"], tmp_path / "o", ["json"], samples=50)
+    assert not any((tmp_path / "o").glob("*")) if (tmp_path / "o").exists() else True
