@@ -171,3 +171,23 @@ def test_a_table_that_fails_midway_writes_nothing(tmp_path, monkeypatch):
     with pytest.raises(RuntimeError):
         api.compile_paths(["@rhex/tripod.gait", "@rhex/stair.gait"], tmp_path / "o", ["json"], samples=50)
     assert not any((tmp_path / "o").glob("*")) if (tmp_path / "o").exists() else True
+
+
+def test_report_html_says_what_it_wrote_and_checks_its_folder(gaitc, tmp_path):
+    """Before: `--html /missing/dir/page.html` made the folders and said nothing of the page."""
+    page = tmp_path / "new" / "dir" / "page.html"
+    r = gaitc("report", "@rhex/tripod.gait", "--html", page)
+    assert r.returncode == 0 and page.exists(), r.stderr
+    assert r.stdout.rstrip().splitlines()[-1] == f"wrote {page}"
+    # JSON stays one document on stdout; the line goes to stderr
+    page2 = tmp_path / "p2.html"
+    r = gaitc("report", "@rhex/tripod.gait", "--format", "json", "--html", page2)
+    import json
+    json.loads(r.stdout)
+    assert f"wrote {page2}" in r.stderr
+    # a file where a folder should be, or a folder given as the page: usage errors, nothing written
+    (tmp_path / "afile").write_text("x")
+    r = gaitc("report", "@rhex/tripod.gait", "--html", tmp_path / "afile" / "page.html")
+    assert r.returncode == 2 and "is a file, not a folder" in r.stderr
+    r = gaitc("report", "@rhex/tripod.gait", "--html", tmp_path / "new")
+    assert r.returncode == 2 and "is a folder" in r.stderr

@@ -176,6 +176,10 @@ def report(
         from ..api import check
         from ..report import gait_text
 
+        if html is not None:  # (as compile's -o: a missing folder is created, a file in the way is refused)
+            if html.is_dir():
+                raise UsageError(f"--html {html}: is a folder; give the page's file name, e.g. {html / 'report.html'}")
+            check_out_folder(html.parent, "--html", what=str(html))
         res = check(paths)
         if format == Fmt.json:
             typer.echo(_document(res.reports(), res.diagnostics))
@@ -193,7 +197,8 @@ def report(
         if html is not None:
             from ..html import write_html
 
-            write_html(res, html)
+            written = write_html(res, html)
+            typer.echo(f"wrote {written}", err=format == Fmt.json)  # (stdout stays one JSON document)
         return 1 if res.errors else 0
 
     _guard(body)
