@@ -191,3 +191,17 @@ def test_report_html_says_what_it_wrote_and_checks_its_folder(gaitc, tmp_path):
     assert r.returncode == 2 and "is a file, not a folder" in r.stderr
     r = gaitc("report", "@rhex/tripod.gait", "--html", tmp_path / "new")
     assert r.returncode == 2 and "is a folder" in r.stderr
+
+
+def test_commas_between_keyframes_get_a_hint_that_says_so(tmp_path):
+    """Found trying a gait of my own: `{ stance 0: 15 deg, stance 1: … }` said only
+    "unexpected `,`", with no hint."""
+    from gaitdsl.errors import GaitError
+    from gaitdsl.parse import parse_text
+
+    text = ("robot r { leg 1 joint hip rotary }\ngait g on r { period 1 s offset 0 duty 0.5\n"
+            "    shape hip = keyframes linear { stance 0: 15 deg, stance 1: -15 deg flight 0.5: 0 deg } }\n")
+    with pytest.raises(GaitError) as e:
+        parse_text(text, "k.gait")
+    (d,) = e.value.diagnostics
+    assert d.code == "G102" and "not commas" in d.hint
