@@ -253,8 +253,9 @@ def transition_cmd(
                                             "skipped (exit 1 at the end); a folder that does not load stops the run."),
     no_speed_match: bool = typer.Option(False, "--no-speed-match", help="Run B at its own period."),
     max_cycles: int = typer.Option(3, "--max-cycles", metavar="K", show_default=False,
-                                   help="Cycles of each gait in which legs may switch: 1 to 8 "
-                                        "(default 3); outside that range, a usage error (exit 2)."),
+                                   help="Every leg starts its switch within K cycles of A, counted "
+                                        "from the transition's first switch: 1 to 8 (default 3); outside "
+                                        "that range, a usage error (exit 2)."),
     order: Optional[str] = typer.Option(None, "--order", metavar="ORDER",
                                         help="Switching order constraint, e.g. '1 4, 2 5, 3 6'."),
     rule: Optional[str] = typer.Option(None, "--rule", metavar="RULE",
