@@ -166,7 +166,6 @@ class _Enumeration:
         flat = [o for leg in opts for o in leg]
         sizes = [len(leg) for leg in opts]
         self.offset = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        self.cuts = np.cumsum(sizes)[:-1]
         # every option of every leg, leg after leg: `F_*[k]` of flat option k
         self.F_leg = np.repeat(np.arange(p.n), sizes)
         self.rank = {r: k for k, r in enumerate(sorted({o.ratio for o in flat}))}
@@ -343,12 +342,11 @@ class _Enumeration:
                          a_hi[keep] if self.spread else a_hi, pz, cap)
             return
         length = length[keep]
-        keep = np.arange(len(keep))
         dur = np.maximum(length, 0)  # instant switches only: 0
         if self.small:
             k = int(np.lexsort((pz, dur.astype(np.int64)))[0])  # stable: ties keep row order
         else:
-            k = min(range(len(keep)), key=lambda r: (max(length[r], 0), pz[r], r))
+            k = min(range(len(length)), key=lambda r: (max(length[r], 0), pz[r], r))
         cand = _Best(max(int(length[k]), 0), int(pz[k]), choice[k])
         if self.local is None or (cand.duration, cand.pauses) < (self.local.duration, self.local.pauses):
             self.local = cand

@@ -83,7 +83,6 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
         return Found(A, B, TB, matched, Fraction(0), Fraction(0), opts, Fraction(0), Fraction(1), 0, rule=rule)
     best = None
     near = None
-    tried = 0
     # most promising shifts first (highest ratio bound, then shortest duration bound), so
     # the bounds prune the rest
     tags = p.shift_tags()
