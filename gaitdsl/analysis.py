@@ -8,10 +8,9 @@ piecewise-polynomial form (`gaitdsl.shapes`).
 from __future__ import annotations
 
 import math
-from dataclasses import field
+from dataclasses import dataclass, field
 from fractions import Fraction
 
-from ._record import record
 from .errors import Diagnostic, diag
 from .model import Gait, Robot
 from .rules import Evaluator, rule_text
@@ -21,7 +20,7 @@ from .stance import Interval, class_name, stance_intervals
 SPEED_MISMATCH = Fraction(1, 100)  # SPEC §1: warn above 1 %
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Violation:
     start: Fraction
     end: Fraction
@@ -29,7 +28,7 @@ class Violation:
     reason: str
 
 
-@record
+@dataclass
 class StanceAnalysis:
     """Stance intervals over a domain (a gait's cycle, or a transition's duration)."""
 
@@ -50,7 +49,7 @@ class StanceAnalysis:
         return class_name(self.min_count)
 
 
-@record
+@dataclass
 class GaitAnalysis:
     gait: Gait
     stance: StanceAnalysis

@@ -9,10 +9,9 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from dataclasses import field
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from ._record import record
 from .analysis import GaitAnalysis, analyse
 from .check import Checked, build
 from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, Table, gait_table
@@ -23,7 +22,7 @@ from .report import gait_report
 from .rules import Rule
 
 
-@record
+@dataclass
 class Result:
     """Everything one run knows: the model, the analyses, and all diagnostics."""
 

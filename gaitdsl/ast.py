@@ -5,33 +5,33 @@ Nothing here is checked beyond the grammar; `gaitdsl.check` turns it into the mo
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Union
 
-from ._record import record
 from .errors import Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Name:
     text: str
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Num:
     value: Fraction
     text: str
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Unit:
     name: str
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Values:
     """One or more numbers followed by at most one unit (`stride 0.1 0.12 m`)."""
 
@@ -40,7 +40,7 @@ class Values:
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Point:
     x: Num
     y: Num
@@ -48,7 +48,7 @@ class Point:
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Import:
     path: str
     span: Span
@@ -56,32 +56,32 @@ class Import:
 
 # ------------------------------------------------------------------ rules
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Always:
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class And:
     left: "RuleNode"
     right: "RuleNode"
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Or:
     left: "RuleNode"
     right: "RuleNode"
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Not:
     inner: "RuleNode"
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Compare:
     quantity: str  # "stance" | "margin"
     group: Name | None
@@ -96,13 +96,13 @@ RuleNode = Union[Always, And, Or, Not, Compare]
 
 # ------------------------------------------------------------------ shapes
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class ShapeRef:
     name: Name
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class ShapeArg:
     name: Name
     value: Num
@@ -110,13 +110,13 @@ class ShapeArg:
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Buehler:
     args: tuple[ShapeArg, ...]
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Keyframe:
     part: str  # "stance" | "flight"
     at: Num
@@ -125,7 +125,7 @@ class Keyframe:
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Keyframes:
     interp: str  # "linear" | "cubic"
     keys: tuple[Keyframe, ...]
@@ -137,7 +137,7 @@ ShapeExpr = Union[ShapeRef, Buehler, Keyframes]
 
 # ------------------------------------------------------------------ declarations
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class LegDecl:
     id: Name
     label: str | None
@@ -145,7 +145,7 @@ class LegDecl:
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class JointDecl:
     name: Name
     kind: str  # "rotary" | "limited"
@@ -155,32 +155,32 @@ class JointDecl:
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class GroupDecl:
     name: Name
     legs: tuple[Name, ...]
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class ValidDecl:
     rule: RuleNode
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class ComDecl:
     at: Point
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class PauseDecl:
     allowed: bool
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class RobotDecl:
     name: Name
     items: tuple
@@ -188,7 +188,7 @@ class RobotDecl:
     file: str
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class ShapeDecl:
     name: Name
     shape: ShapeExpr
@@ -196,7 +196,7 @@ class ShapeDecl:
     file: str
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class GaitSetting:
     """One line of a gait block; `leg` is set for `leg ID …` overrides."""
 
@@ -207,7 +207,7 @@ class GaitSetting:
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class GaitDecl:
     name: Name
     robot: Name
@@ -217,7 +217,7 @@ class GaitDecl:
     file: str
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Switch:
     leg: Name
     kind: str  # "flight" | "pause" | "lift"
@@ -228,7 +228,7 @@ class Switch:
     span: Span
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class TransitionDecl:
     name: Name
     robot: Name
@@ -245,7 +245,7 @@ class TransitionDecl:
 Decl = Union[RobotDecl, ShapeDecl, GaitDecl, TransitionDecl]
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Module:
     """One parsed file."""
 

@@ -9,10 +9,9 @@ joints) is in `gaitdsl.analysis`, transition checking in `gaitdsl.timeline`.
 from __future__ import annotations
 
 import math
-from dataclasses import field
+from dataclasses import dataclass, field
 from fractions import Fraction
 
-from ._record import record
 from . import ast
 from . import rules as R
 from .errors import Collector, Span
@@ -31,7 +30,7 @@ KINDS = {"length": LENGTH, "time": TIME, "frequency": FREQUENCY, "angle": ANGLE,
 EXAMPLE_UNIT = {"length": "m", "time": "s", "frequency": "Hz", "angle": "deg or rad", "speed": "rad/s"}
 
 
-@record
+@dataclass
 class Declared:
     """Where each name was declared (for duplicates and scoping)."""
 
@@ -40,7 +39,7 @@ class Declared:
     span: Span
 
 
-@record
+@dataclass
 class Checked:
     """The model of a run: every declaration that checked, keyed by name."""
 

@@ -12,12 +12,12 @@ and periodic. A table that fails verification is a bug in gaitc, never silently 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 from fractions import Fraction
 
 import numpy as np
 
-from ._record import record
 from .analysis import GaitAnalysis
 from .stance import Interval
 
@@ -29,7 +29,7 @@ class TableError(AssertionError):
     """A compiled table disagrees with the exact model (an internal error)."""
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Table:
     kind: str  # "gait" | "transition"
     grid: np.ndarray

@@ -11,15 +11,14 @@ transitions, G5xx resource limits.
 from __future__ import annotations
 
 import json
-from dataclasses import field
+from dataclasses import dataclass, field
 from typing import Iterable, Literal
 
-from ._record import record
 
 Severity = Literal["error", "warning"]
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class ErrorCode:
     code: str
     title: str
@@ -174,7 +173,7 @@ FIXES: dict[str, str] = {
 }
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Span:
     """A 1-based source range; `end_column` is one past the last character (as Lark)."""
 
@@ -185,7 +184,7 @@ class Span:
     end_column: int
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Diagnostic:
     code: str
     message: str

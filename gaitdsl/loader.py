@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import field
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from ._record import record
 from . import ast
 from .errors import Collector, GaitError, Span
 from .parse import parse_text
@@ -28,7 +27,7 @@ class UsageError(Exception):
     """A bad command-line path (exit status 2), not a source error."""
 
 
-@record
+@dataclass
 class LoadedFile:
     key: str  # resolved path
     display: str  # as shown to the user
@@ -37,7 +36,7 @@ class LoadedFile:
     imports: list[str] = field(default_factory=list)  # keys, in import order
 
 
-@record
+@dataclass
 class Program:
     files: dict[str, LoadedFile] = field(default_factory=dict)
     roots: list[str] = field(default_factory=list)  # keys of the files the user named

@@ -1,4 +1,4 @@
-"""The semantic model: validated, immutable robots, shapes, gaits and transitions.
+"""The semantic model: immutable robots, shapes, gaits and transitions.
 
 Units are resolved here: phases and duty factors are exact fractions of a cycle, times are
 exact seconds, lengths exact metres (`Fraction`); angles are radians and speeds rad/s
@@ -8,25 +8,22 @@ exact seconds, lengths exact metres (`Fraction`); angles are radians and speeds 
 from __future__ import annotations
 
 from fractions import Fraction
+from dataclasses import dataclass
 from typing import Literal
-
-from pydantic import BaseModel, ConfigDict
 
 from .errors import Span
 from .rules import Rule
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", arbitrary_types_allowed=True)
-
-
-class Leg(_Model):
+@dataclass(frozen=True, kw_only=True)
+class Leg:
     id: str
     label: str | None = None
     position: tuple[Fraction, Fraction] | None = None  # metres, body frame (x fwd, y left)
 
 
-class Joint(_Model):
+@dataclass(frozen=True, kw_only=True)
+class Joint:
     name: str
     kind: Literal["rotary", "limited"]
     lower: float | None = None  # rad, limited joints only
@@ -34,7 +31,8 @@ class Joint(_Model):
     max_speed: float | None = None  # rad/s
 
 
-class Robot(_Model):
+@dataclass(frozen=True, kw_only=True)
+class Robot:
     name: str
     source: str
     span: Span
@@ -55,7 +53,8 @@ class Robot(_Model):
         return tuple(leg.position for leg in self.legs)
 
 
-class Shape(_Model):
+@dataclass(frozen=True, kw_only=True)
+class Shape:
     """A joint trajectory over local phase u ∈ [0, 1) (u = 0 touchdown, u = δ liftoff)."""
 
     kind: Literal["buehler", "linear", "cubic"]
@@ -65,7 +64,8 @@ class Shape(_Model):
     span: Span | None = None
 
 
-class Gait(_Model):
+@dataclass(frozen=True, kw_only=True)
+class Gait:
     name: str
     source: str
     span: Span
@@ -91,9 +91,8 @@ class Gait(_Model):
         return tuple(t * f / d for t, d in zip(self.strides, self.duties))
 
 
-class LegSwitch(_Model):
-    model_config = ConfigDict(defer_build=True)  # transitions only: built on first use
-
+@dataclass(frozen=True, kw_only=True)
+class LegSwitch:
     leg: int  # index in leg order
     kind: Literal["flight", "pause", "lift"]  # lift: into a flight B never lands
     start: Fraction  # seconds since the transition began
@@ -101,9 +100,8 @@ class LegSwitch(_Model):
     span: Span | None = None
 
 
-class Transition(_Model):
-    model_config = ConfigDict(defer_build=True)  # see LegSwitch
-
+@dataclass(frozen=True, kw_only=True)
+class Transition:
     name: str
     source: str
     span: Span

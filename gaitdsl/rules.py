@@ -7,36 +7,36 @@ distance, a rational number, so no rounding can flip a verdict.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 from fractions import Fraction
 from typing import Union
 
-from ._record import record
 
 Point = tuple[Fraction, Fraction]
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Always:
     pass
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class AllOf:
     items: tuple["Rule", ...]
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class AnyOf:
     items: tuple["Rule", ...]
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Not:
     inner: "Rule"
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Compare:
     quantity: str  # "stance" | "margin"
     op: str
@@ -133,7 +133,7 @@ def _dist2_to_segment(p: Point, a: Point, b: Point) -> Fraction:
     return c * c / L2
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Margin:
     """Signed static stability margin, kept exact as sign × sqrt(squared)."""
 
@@ -184,7 +184,7 @@ def support_margin(feet: list[Point], com: Point) -> Margin | None:
 _MARGINS: dict[tuple, dict[int, Margin | None]] = {}
 
 
-@record
+@dataclass
 class Evaluator:
     """Evaluates one rule on stance masks of one robot, caching margins per mask."""
 

@@ -9,12 +9,12 @@ keyframes have c = d = 0; cubic keyframes are a periodic spline. Derivatives are
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 from fractions import Fraction
 
 import numpy as np
 
-from ._record import record
 from .model import Joint, Shape
 
 TWO_PI = 2 * math.pi
@@ -29,7 +29,7 @@ class ShapeProblem(Exception):
         self.code, self.message, self.hint = code, message, hint
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Curve:
     """θ(u) = r(u) + slope·u; arrays have shape [segments]."""
 

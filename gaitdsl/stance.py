@@ -8,16 +8,16 @@ for B breakpoints, no sampling. Stance sets are bitmasks (bit i = leg i in leg o
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Iterable, Sequence
 
-from ._record import record
 
 CLASS_NAMES = {0: "aerial", 1: "monopod", 2: "bipod", 3: "tripod", 4: "tetrapod",
                5: "pentapod", 6: "hexapod"}
 
 
-@record(frozen=True)
+@dataclass(frozen=True)
 class Interval:
     """[start, end) with a constant stance set `mask`."""
 

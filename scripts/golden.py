@@ -18,6 +18,7 @@ import argparse
 import hashlib
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -32,8 +33,8 @@ RISE = str(ROOT / "gaits" / "rise")
 COMMANDS: list[tuple[str, list[str]]] = [
     ("compile", ["compile", RHEX, RISE, "-o", "compile",
                  "-f", "json", "-f", "csv", "-f", "npz", "-f", "c", "-f", "yaml"]),
-    ("transition_rhex", ["transition", "--all", RHEX, "-o", "transition_rhex"]),
-    ("transition_rise", ["transition", "--all", RISE, "-o", "transition_rise"]),
+    ("transition_rhex", ["transition", "--all", RHEX, "-o", "transition_rhex", "--jobs", "2"]),
+    ("transition_rise", ["transition", "--all", RISE, "-o", "transition_rise", "--jobs", "2"]),
     ("plot_rhex", ["plot", "--all", RHEX, "-o", "plot_rhex"]),
     # every figure of @rise would take 7 minutes: its gaits and a sample of its transitions
     ("plot_rise", ["plot", "--all", "rise_sample", "-o", "plot_rise"]),
@@ -58,7 +59,9 @@ def compute(only: list[str] | None = None) -> dict[str, str]:
     env.pop("GAITC_DEBUG", None)
     env["PYTHONHASHSEED"] = "0"
     env["PYTHONPATH"] = str(ROOT)  # this checkout's gaitdsl, whatever is installed
-    with tempfile.TemporaryDirectory() as tmp:
+    # inside the checkout, so that the relative imports written into transitions do not
+    # depend on where the checkout or the temporary folder is
+    with tempfile.TemporaryDirectory(dir=ROOT, prefix=".golden-") as tmp:
         run = Path(tmp)
         sample = run / "rise_sample"
         (sample / "transitions").mkdir(parents=True)
@@ -76,6 +79,7 @@ def compute(only: list[str] | None = None) -> dict[str, str]:
             # printed paths are the library's absolute paths: make them relative to the repo
             out = p.stdout.replace(str(ROOT).encode(), b"<root>")
             err = p.stderr.replace(str(ROOT).encode(), b"<root>")
+            out = re.sub(rb"in [0-9.]+ s \(", b"in <time> s (", out)  # `--all`'s wall time
             hashes[f"{label}: exit"] = str(p.returncode)
             hashes[f"{label}: stdout"] = _sha(out)
             hashes[f"{label}: stderr"] = _sha(err)
