@@ -10,12 +10,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
+from typing import TYPE_CHECKING, Any, ClassVar, Literal, Protocol
 
-from .errors import Diagnostic, diag
+from .errors import Diagnostic, Span, diag
 from .model import Gait, Robot
 from .rules import Evaluator, rule_text
 from .shapes import Curve, ShapeProblem, build_curve
 from .stance import Interval, class_name, stance_intervals
+
+if TYPE_CHECKING:
+    from .compile import Table
 
 SPEED_MISMATCH = Fraction(1, 100)  # SPEC §1: warn above 1 %
 
@@ -49,13 +53,53 @@ class StanceAnalysis:
         return class_name(self.min_count)
 
 
+class Analysis(Protocol):
+    """What every analysed declaration offers, a gait or a transition alike.
+
+    Callers use this interface instead of asking which kind they hold; the report, text and
+    table functions are imported when first called, so `gaitc check` does not pay for them.
+    """
+
+    kind: ClassVar[Literal["gait", "transition"]]
+    diagnostics: list[Diagnostic]
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def span(self) -> Span: ...
+    @property
+    def stance(self) -> StanceAnalysis | None: ...
+    @property
+    def ok(self) -> bool: ...
+    def report(self) -> dict[str, Any]: ...
+    def text(self) -> str: ...
+    def summary_lines(self) -> list[str]: ...
+    def table(self, samples: int) -> Table: ...
+
+
 @dataclass
 class GaitAnalysis:
+    kind: ClassVar[Literal["gait"]] = "gait"
+
     gait: Gait
     stance: StanceAnalysis
     ground_speeds: tuple[Fraction, ...] | None
     curves: list[list[Curve]]  # [leg][joint]; empty when a shape failed
     diagnostics: list[Diagnostic] = field(default_factory=list)
+
+    @property
+    def name(self) -> str:
+        return self.gait.name
+
+    @property
+    def robot(self) -> Robot:
+        return self.gait.robot
+
+    @property
+    def span(self) -> Span:
+        return self.gait.span
 
     @property
     def ground_speed(self) -> Fraction | None:
@@ -66,6 +110,31 @@ class GaitAnalysis:
     def ok(self) -> bool:
         """Valid and free of joint errors: fit to compile."""
         return self.stance.valid and not any(d.severity == "error" for d in self.diagnostics)
+
+    def report(self) -> dict[str, Any]:
+        """The §4 report (docs/formats.md)."""
+        from .report import gait_report
+
+        return gait_report(self)
+
+    def text(self) -> str:
+        """The `gaitc report` text: stance-count table, class, speeds, verdict."""
+        from .report import gait_text
+
+        return gait_text(self)
+
+    def summary_lines(self) -> list[str]:
+        """The `gaitc check validity` lines: the verdict, then each invalid interval."""
+        from .report import gait_summary_line
+
+        return [gait_summary_line(self)] + [f"    invalid on [{float(v.start):.6g}, {float(v.end):.6g}): {v.reason}"
+                                            for v in self.stance.violations]
+
+    def table(self, samples: int) -> Table:
+        """The checked lookup table over one cycle."""
+        from .compile import gait_table
+
+        return gait_table(self, samples)
 
 
 def analyse_intervals(intervals: list[Interval], robot: Robot, rule, dynamic: bool) -> StanceAnalysis:

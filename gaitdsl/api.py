@@ -11,15 +11,18 @@ import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
-from .analysis import GaitAnalysis, analyse
+from .analysis import Analysis, GaitAnalysis, analyse
 from .check import Checked, build
-from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, Table, gait_table
+from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, Table
 from .errors import Diagnostic, diag
 from .loader import UsageError, load as load_files
 from .model import Robot
-from .report import gait_report
 from .rules import Rule
+
+if TYPE_CHECKING:
+    from .timeline import TransitionAnalysis
 
 
 @dataclass
@@ -27,14 +30,21 @@ class Result:
     """Everything one run knows: the model, the analyses, and all diagnostics."""
 
     checked: Checked
-    gaits: dict[str, GaitAnalysis] = field(default_factory=dict)
-    transitions: dict = field(default_factory=dict)  # name -> TransitionAnalysis
+    analyses: dict[str, Analysis] = field(default_factory=dict)  # gaits, then transitions
     reported: list[str] = field(default_factory=list)  # names declared in the files the user named
+
+    @property
+    def gaits(self) -> dict[str, GaitAnalysis]:
+        return {n: a for n, a in self.analyses.items() if isinstance(a, GaitAnalysis)}
+
+    @property
+    def transitions(self) -> dict[str, TransitionAnalysis]:
+        return {n: cast("TransitionAnalysis", a) for n, a in self.analyses.items() if a.kind == "transition"}
 
     @property
     def diagnostics(self) -> list[Diagnostic]:
         out = list(self.checked.diagnostics.items)
-        for a in list(self.gaits.values()) + list(self.transitions.values()):
+        for a in self.analyses.values():
             out.extend(a.diagnostics)
         return out
 
@@ -48,18 +58,10 @@ class Result:
 
     def reports(self) -> list[dict]:
         """§4 reports (no tables) of the gaits and transitions the user named."""
-        out = []
-        for name in self.reported:
-            if name in self.gaits:
-                out.append(gait_report(self.gaits[name]))
-            elif name in self.transitions:
-                from .timeline import transition_report
+        return [self.analyses[n].report() for n in self.reported]
 
-                out.append(transition_report(self.transitions[name]))
-        return out
-
-    def analysis(self, name: str):
-        return self.gaits.get(name) or self.transitions.get(name)
+    def analysis(self, name: str) -> Analysis | None:
+        return self.analyses.get(name)
 
 
 def check(paths: list[str], *, transitions: bool = True) -> Result:
@@ -72,26 +74,48 @@ def check(paths: list[str], *, transitions: bool = True) -> Result:
     program = load_files(paths)
     checked = build(program)
     res = Result(checked)
-    for name, g in checked.gaits.items():
-        res.gaits[name] = analyse(g)
+    gaits = {name: analyse(g) for name, g in checked.gaits.items()}
+    res.analyses.update(gaits)
     if checked.transitions and transitions:
         from .timeline import analyse_transition
 
         for name, t in checked.transitions.items():
-            res.transitions[name] = analyse_transition(t, res.gaits)
+            res.analyses[name] = analyse_transition(t, gaits)
     for key in program.roots:
         for name in checked.declared_in(key):
-            if (name in checked.gaits or name in checked.transitions) and name not in res.reported:
+            if name in res.analyses and name not in res.reported:
                 res.reported.append(name)
     return res
 
 
-def table_of(res: Result, name: str, samples: int = DEFAULT_SAMPLES) -> Table:
-    if name in res.gaits:
-        return gait_table(res.gaits[name], samples)
-    from .timeline import transition_table
+def select(res: Result, wanted: str | None, path: str, *, flag: str = "--name", key: str | None = None,
+           kinds: tuple[str, ...] = ("gait", "transition"), prefer_transition: bool = False) -> str:
+    """The one declaration a command works on: `wanted` if given, else the only one of `kinds`
+    declared in the file the user named (`key`, default: every file named), else a usage error.
+    `prefer_transition`: a file with one transition and the gaits it imports means the transition."""
+    keys = [key] if key is not None else res.checked.program.roots
+    names = [n for k in keys for n in res.checked.declared_in(k)
+             if n in res.analyses and res.analyses[n].kind in kinds]
+    what = " or ".join(kinds)
+    whats = " and ".join(f"{k}s" for k in kinds)
+    if wanted is not None:
+        a = res.analyses.get(wanted)
+        if a is None or a.kind not in kinds:
+            raise UsageError(f"{flag} {wanted}: no {what} of that name in {path} ({whats}: {', '.join(names) or 'none'})")
+        return wanted
+    if len(names) == 1:
+        return names[0]
+    transitions = [n for n in names if res.analyses[n].kind == "transition"]
+    if prefer_transition and len(transitions) == 1:
+        return transitions[0]
+    if not names:
+        raise UsageError(f"{path} declares no {what}")
+    raise UsageError(f"{path} declares {len(names)} {whats} ({', '.join(names)}); choose one with {flag}")
 
-    return transition_table(res.transitions[name], samples)
+
+def table_of(res: Result, name: str, samples: int = DEFAULT_SAMPLES) -> Table:
+    """The checked table of one gait or transition of `res`."""
+    return res.analyses[name].table(samples)
 
 
 # One table is built in memory at a time and its outputs go to temporary files at once
@@ -141,17 +165,12 @@ def compile_outputs(res: Result, out_dir: Path, formats: list[str], samples: int
 
 def _cells(res: Result, name: str) -> int:
     """Table entries per sample of one gait or transition: legs x joints (at least one)."""
-    a = res.analysis(name)
-    robot = a.gait.robot if name in res.gaits else a.transition.robot
+    robot = res.analyses[name].robot
     return len(robot.legs) * max(1, len(robot.joints))
 
 
 def _report(res: Result, name: str) -> dict:
-    if name in res.gaits:
-        return gait_report(res.gaits[name])
-    from .timeline import transition_report
-
-    return transition_report(res.transitions[name])
+    return res.analyses[name].report()
 
 
 def compile_paths(paths: list[str], out_dir: str | Path = ".", formats: list[str] | None = None,

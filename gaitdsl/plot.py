@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import io
 import math
-import sys
 from fractions import Fraction
 from pathlib import Path
 from typing import Sequence
@@ -575,83 +574,9 @@ def figure_bytes(fig, fmt: str, salt: str = "gaitc", svg_text: bool = False) -> 
 
 def figure_of(res, name: str):
     """The default figure of a gait or transition in a checked Result."""
-    if name in res.gaits:
-        return gait_figure(res.gaits[name])
-    return transition_figure(res.transitions[name])
+    a = res.analyses[name]
+    return gait_figure(a) if a.kind == "gait" else transition_figure(a)
 
 
 def render(res, name: str, fmt: str = "png") -> bytes:
     return figure_bytes(figure_of(res, name), fmt, salt=f"gaitc-{name}")
-
-
-# ================================================================ command line
-
-def _format_of(out: Path) -> str:
-    ext = out.suffix.lower().lstrip(".")
-    if ext not in FORMATS:
-        from .loader import UsageError
-
-        raise UsageError(f"-o must end in .png or .svg, got {out.name!r}")
-    return ext
-
-
-def run_plot_cli(path: str | None, out: Path | None, name: str | None, all_dir: str | None) -> int:
-    """`gaitc plot PATH [-o OUT.png|svg] [--name NAME]` and `gaitc plot --all DIR [-o OUTDIR]`.
-
-    Writes nothing when a source error blocks the analysis (exit 1). An invalid gait or
-    transition is still drawn — its invalid intervals in red — and the exit status is 1.
-    """
-    from .api import INVALIDITY, check
-    from .emit import write_all
-    from .errors import format_text
-    from .loader import UsageError
-
-    if path is not None and all_dir is not None:
-        raise UsageError("give either a PATH or --all DIR, not both")
-    if path is None and all_dir is None:
-        raise UsageError("nothing to plot: give a .gait file, or --all DIR")
-    if all_dir is not None and name is not None:
-        raise UsageError("--name picks one declaration; it cannot be used with --all")
-    if all_dir is not None:
-        out_dir = Path(out) if out is not None else Path(".")
-        if out_dir.exists() and not out_dir.is_dir():
-            raise UsageError(f"with --all, -o must be a folder; {out_dir} is a file")
-    elif out is not None:
-        fmt = _format_of(Path(out))
-    res = check([all_dir if all_dir is not None else path])
-    for d in res.diagnostics:
-        print(format_text(d, res.sources), file=sys.stderr)
-    blocking = [d for d in res.errors if d.code not in INVALIDITY]
-    if blocking:
-        print("gaitc: nothing written", file=sys.stderr)
-        return 1
-    if all_dir is not None:
-        names = list(res.reported)
-        if not names:
-            print(f"gaitc: no gaits or transitions under {all_dir}", file=sys.stderr)
-            return 1
-        targets = [(n, out_dir / f"{n}.png", "png") for n in names]
-    else:
-        if name is not None:
-            if name not in res.gaits and name not in res.transitions:
-                known = res.reported or sorted(list(res.gaits) + list(res.transitions))
-                raise UsageError(f"no gait or transition {name!r} in {path} (there: {', '.join(known) or 'none'})")
-        else:
-            if len(res.reported) != 1:
-                if not res.reported:
-                    print(f"gaitc: {path} declares no gait or transition", file=sys.stderr)
-                    return 1
-                raise UsageError(f"{path} declares {len(res.reported)} gaits and transitions "
-                                 f"({', '.join(res.reported)}); choose one with --name")
-            name = res.reported[0]
-        if out is None:
-            out, fmt = Path(f"{name}.png"), "png"
-        targets = [(name, Path(out), fmt)]
-    outputs = [(p, render(res, n, f)) for n, p, f in targets]
-    write_all(outputs)
-    for p, _ in outputs:
-        print(f"wrote {p}")
-    invalid = [n for n, _, _ in targets if not res.analysis(n).stance.valid]
-    for n in invalid:
-        print(f"gaitc: {n} is invalid; its figure marks the invalid intervals in red", file=sys.stderr)
-    return 1 if res.errors else 0

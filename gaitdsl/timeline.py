@@ -18,13 +18,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
 from .analysis import GaitAnalysis, StanceAnalysis, analyse_intervals
 from .compile import Table, TableError
-from .errors import Diagnostic, diag
-from .model import Gait, LegSwitch, Transition
+from .errors import Diagnostic, Span, diag
+from .model import Gait, LegSwitch, Robot, Transition
 from .report import SCHEMA_VERSION, legs_of, num, stance_json, stance_range, stance_table_text, validity_json, verdict_text
 from .stance import Interval, sweep
 
@@ -131,6 +132,10 @@ class LegPlan:
 
 @dataclass
 class TransitionAnalysis:
+    """A checked transition; it offers the `gaitdsl.analysis.Analysis` interface."""
+
+    kind: ClassVar[Literal["transition"]] = "transition"
+
     transition: Transition
     source: GaitAnalysis
     target: GaitAnalysis
@@ -141,8 +146,32 @@ class TransitionAnalysis:
     diagnostics: list[Diagnostic] = field(default_factory=list)
 
     @property
-    def span(self):
+    def name(self) -> str:
+        return self.transition.name
+
+    @property
+    def robot(self) -> Robot:
+        return self.transition.robot
+
+    @property
+    def span(self) -> Span:
         return self.transition.span
+
+    def report(self) -> dict[str, Any]:
+        """The transition's report (docs/formats.md)."""
+        return transition_report(self)
+
+    def text(self) -> str:
+        """The `gaitc report` text of the transition."""
+        return transition_text(self)
+
+    def summary_lines(self) -> list[str]:
+        """The `gaitc check validity` line."""
+        return [transition_summary_line(self)]
+
+    def table(self, samples: int) -> Table:
+        """The checked lookup table over the transition's duration."""
+        return transition_table(self, samples)
 
     @property
     def ratio(self) -> float:

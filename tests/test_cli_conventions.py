@@ -91,7 +91,8 @@ def test_version_is_light():
     status, mods = cli_imports("--version")
     assert status == 0 and "gaitdsl.cli" in mods
     assert not sorted(m for m in mods if m.split(".")[0] in ("matplotlib", "PIL", "scipy", "mujoco", "rich"))
-    assert "gaitdsl.transition" not in mods and "gaitdsl.cli.transition" not in mods
+    # the command modules (gaitdsl.cli.*) are light; the search they call is not imported
+    assert "gaitdsl.transition" not in mods and "gaitdsl.transition.run" not in mods
 
 
 def test_shell_completion():

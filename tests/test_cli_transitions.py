@@ -415,7 +415,7 @@ def test_a_leg_that_cannot_switch_is_told_what_it_needs(write, gaitc):
 
 
 def test_the_hint_dispatches_on_the_failure_and_the_settings(write):
-    from gaitdsl.cli.transition import no_transition_hint
+    from gaitdsl.transition.run import no_transition_hint
 
     pauses = QUAD_GAITS.replace("valid when stance >= 2", "valid when stance >= 2\n    stance pause allowed")
     p = write("w.gait", pauses)
