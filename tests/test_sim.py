@@ -55,9 +55,16 @@ def sim():
     return s
 
 
+def simulate(sim, path, name, **kw):
+    """Check `path` and simulate its declaration `name` (the library does not pick one)."""
+    from gaitdsl.api import check
+
+    return sim.simulate(check([str(path)]), name, **kw)
+
+
 @pytest.fixture(scope="module")
 def tripod(sim):
-    return sim.simulate("@rhex/tripod.gait", duration=3.0)
+    return simulate(sim, "@rhex/tripod.gait", "tripod", duration=3.0)
 
 
 @pytest.mark.sim
@@ -82,7 +89,7 @@ def test_mixed_up_tripod_rolls_or_pitches_more(sim, tripod, write, gaitc):
     p = write("mixed.gait", MIXED)
     chk = gaitc("check", "validity", p, env={"PYTHONPATH": str(ROOT)})
     assert chk.returncode == 1 and "INVALID" in chk.stdout
-    r = sim.simulate(str(p), duration=3.0)
+    r = simulate(sim, p, "mixed_tripod", duration=3.0)
     assert not r["simulated"]["valid"]
     worse_roll = r["roll_rms_deg"] > 2 * tripod["roll_rms_deg"]
     worse_pitch = r["pitch_rms_deg"] > 2 * tripod["pitch_rms_deg"]
@@ -94,8 +101,8 @@ def test_mixed_up_tripod_rolls_or_pitches_more(sim, tripod, write, gaitc):
 @pytest.mark.sim
 def test_pronk_leaves_the_ground(sim, tripod, write):
     lib = ROOT / "gaits" / "rhex" / "pronk.gait"
-    path = str(lib) if lib.exists() else str(write("pronk.gait", PRONK))
-    r = sim.simulate(path, duration=1.5)
+    path, name = (lib, "pronk") if lib.exists() else (write("pronk.gait", PRONK), "test_pronk")
+    r = simulate(sim, path, name, duration=1.5)
     # a real flight: no foot and no body on the ground, before any tumble, longer than the walk's hops
     assert r["longest_airborne_s"] >= 0.1, r["longest_airborne_s"]
     assert r["longest_airborne_s"] > tripod["longest_airborne_s"]
@@ -107,7 +114,7 @@ def test_generated_transition_does_not_topple_the_body(sim, tmp_path):
     out = tmp_path / "t2s.gait"
     g = run_gaitc("transition", "@rhex/tripod.gait", "@rhex/stair.gait", "-o", out, cwd=tmp_path, env=ENV)
     assert g.returncode == 0, g.stderr
-    r = sim.simulate(str(out))
+    r = simulate(sim, out, "tripod_to_stair")
     t = r["transition"]
     assert t["started_at_s"] is not None and t["ended_at_s"] == pytest.approx(t["started_at_s"] + t["duration_s"], abs=2e-3)
     assert t["started_at_s"] >= t["requested_at_s"]
@@ -170,7 +177,7 @@ STAIRS_TRANSITION = ROOT / "gaits" / "rhex" / "transitions" / "walk_to_stair_lef
 
 @pytest.mark.sim
 def test_stair_gait_climbs_the_test_stairs(sim):
-    r = sim.simulate("@rhex/stair.gait", duration=5.0, terrain="stairs")
+    r = simulate(sim, "@rhex/stair.gait", "stair", duration=5.0, terrain="stairs")
     st = r["stairs"]
     # climbed step k: body centre past the step's front edge, the whole body within the stairs'
     # width, at least 0.1 m above the step's top, before any fall (docs/sim.md)
@@ -182,7 +189,7 @@ def test_stair_gait_climbs_the_test_stairs(sim):
 
 @pytest.mark.sim
 def test_walk_to_stair_transition_switches_on_flat_ground_before_the_stairs(sim):
-    r = sim.simulate(str(STAIRS_TRANSITION), terrain="stairs")
+    r = simulate(sim, STAIRS_TRANSITION, "walk_to_stair_left", terrain="stairs")
     t, st = r["transition"], r["stairs"]
     assert t["from"] == "tripod" and t["to"] == "stair"
     assert st["start_m"] == 1.3  # the transitions' flat run-up, longer than a gait's
@@ -195,13 +202,15 @@ def test_walk_to_stair_transition_switches_on_flat_ground_before_the_stairs(sim)
 @pytest.mark.sim
 @pytest.mark.parametrize("side", ["left", "right"])
 def test_walk_to_stair_transition_climbs_two_steps(sim, side):
-    r = sim.simulate(str(STAIRS_TRANSITION.with_name(f"walk_to_stair_{side}.gait")), terrain="stairs")
+    name = f"walk_to_stair_{side}"
+    r = simulate(sim, STAIRS_TRANSITION.with_name(f"{name}.gait"), name, terrain="stairs")
     assert not r["fell"]
     assert r["steps_climbed"] >= 2, r["stairs"]
 
 
 @pytest.mark.sim
 def test_summary_of_a_run_that_ends_before_the_switch(sim):
-    r = sim.simulate(str(STAIRS_TRANSITION), duration=1.2)  # requested at 1 s, starts at 1.39 s
+    r = simulate(sim, STAIRS_TRANSITION, "walk_to_stair_left", duration=1.2)  # requested at 1 s, starts at 1.39 s
     assert r["transition"]["started_at_s"] is None and r["transition"]["ended_at_s"] is None
     assert "not finished when the run ended" in sim.summary_text(r)
+

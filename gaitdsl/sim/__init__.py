@@ -1,0 +1,120 @@
+"""A physics check in MuJoCo (optional extra `gaitdsl[sim]`): play a gait on a RHex-like model.
+
+The stages, one module each:
+- `tables`: the gait or transition, from a checked `Result`, as runtime tables for the player;
+- `model`: the MuJoCo model built from the robot declaration (`SimParams`, the terrain);
+- `run`: the 1 kHz loop, the hips driven by `gaitdsl.runtime.Player`, recording a `Trace`;
+- `trace`: the run as named arrays (time, body position, roll, pitch, yaw, tilt, contacts);
+- `metrics`: what the trace says (speed, roll/pitch, falls, flights, steps climbed);
+- `video`: a video of the run, a frame at its end.
+
+The numbers are "RHex-like", not identified from the robot: see `SimParams` (and
+docs/sim.md). What this checks is coarse and comparative: does the gait move the body
+forward at about the speed the tables promise, does it keep the body level, does it fall.
+
+`simulate(res, name, ...)` returns a plain dict (the `gaitc simulate --json` document).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import Any
+
+from .. import runtime as rt
+from ..api import Result
+from . import metrics
+from .engine import SimUnavailable, available, import_mujoco
+from .model import STAIR_HALF_WIDTH_M, SimParams, build_xml, hip_positions, load, terrain_height
+from .run import run
+from .summary import summary_text
+from .tables import Played, SimSourceError, played
+from .trace import Trace
+from .video import VIDEO_FORMATS, Recorder
+from .video import render as render_frame
+
+__all__ = ["AFTER_SWITCH_S", "SIM_SCHEMA", "STAIR_HALF_WIDTH_M", "VIDEO_FORMATS", "SimParams", "SimSourceError",
+           "SimUnavailable", "Trace", "available", "build_xml", "import_mujoco", "simulate", "summary_text",
+           "terrain_height"]
+
+SIM_SCHEMA = 1
+# how long a transition's target runs after the switch ends, by default (seconds)
+AFTER_SWITCH_S = {"flat": 2.0, "stairs": 10.0}
+
+
+def simulate(res: Result, name: str, *, duration: float | None = None, terrain: str = "flat",
+             render: str | None = None, video: str | None = None, params: SimParams | None = None,
+             lead_s: float = 1.0, after_s: float | None = None, video_fps: int = 25) -> dict[str, Any]:
+    """Simulate gait or transition `name` of the checked `res`.
+
+    A gait runs for `duration` s, default 3. A transition runs its source gait for `lead_s`,
+    then the switch, then its target; default duration: until `after_s` after the switch
+    ends, by default 2 s on flat ground and 10 s on stairs. On stairs, the first step is
+    `params.stair_start_m` ahead for a gait, `params.transition_stair_start_m` for a
+    transition. `render` saves the last frame as a PNG; `video` (a .gif, or .mp4 where ffmpeg
+    is installed) records the run at `video_fps` frames per second of simulated time.
+    Returns the report dict (see docs/sim.md). Raises `SimUnavailable` without MuJoCo,
+    `SimSourceError` when `res` has errors other than invalidity, `ValueError` for a run
+    that cannot be set up (terrain, duration, video format, a robot the model cannot build)."""
+    mujoco = import_mujoco()
+    p = params or SimParams()
+    what = played(res, name)
+    kind = what.report["kind"]
+    if terrain not in AFTER_SWITCH_S:
+        raise ValueError(f"unknown terrain {terrain!r} (flat or stairs)")
+    # the terrain's own parameters: only where the stairs begin depends on what is simulated
+    tp = replace(p, stair_start_m=p.stair_start_m if kind == "gait" else p.transition_stair_start_m)
+    hips = hip_positions(what.robot)
+    player = rt.Player(what.library, what.start)
+    if duration is None:
+        duration = _default_duration(what, player, terrain, lead_s, after_s)
+    if not duration > 0:
+        raise ValueError("--duration must be positive")
+    if video is not None and Path(video).suffix.lower() not in VIDEO_FORMATS:
+        raise ValueError(f"--video must end in {' or '.join(VIDEO_FORMATS)}, not {Path(video).name!r}")
+
+    m = load(mujoco, hips, tp, terrain, player.frame.position[:, 0].copy())
+    recorder = Recorder(mujoco, m.model, m.torso, video_fps, p.timestep_s) if video else None
+    switch_to = what.report["to"] if kind == "transition" else None
+    trace = run(mujoco, m, player, tp, terrain, duration, switch_to=switch_to, lead_s=lead_s, recorder=recorder)
+
+    out = {
+        "gaitc_sim": SIM_SCHEMA,
+        "simulated": _simulated(what.report, terrain, duration, p, mujoco.__version__),
+        "model": {"legs": len(hips), "hips_m": [list(h) for h in hips], **asdict(p)},
+        **metrics.motion(trace, p, duration),
+    }
+    if terrain == "stairs":
+        st = metrics.stairs(trace, tp)
+        out["steps_climbed"] = st["steps_climbed"]
+        out["stairs"] = st
+    if kind == "gait":
+        out["table_ground_speed_m_s"] = what.report.get("ground_speed_m_s")
+        out["period_s"] = what.report["period_s"]
+    else:
+        rep = what.report
+        out["transition"] = metrics.transition(trace, player.history, source=rep["from"], target=rep["to"],
+                                               requested_at_s=lead_s, duration_s=rep["duration_s"],
+                                               target_period_s=player.period_s)
+    if render:
+        out["render"] = render_frame(mujoco, m.model, m.data, m.torso, render)
+    if recorder is not None and video:
+        out["video"] = recorder.write(video)
+    return out
+
+
+def _default_duration(what: Played, player: rt.Player, terrain: str, lead_s: float, after_s: float | None) -> float:
+    """A gait: 3 s. A transition: the lead, the wait for its source phase, the switch, and after it."""
+    if what.report["kind"] != "transition":
+        return 3.0
+    tr = what.library.transitions[what.report["name"]]
+    wait = ((tr.source_phase - (lead_s / player.period_s) % 1.0) % 1.0) * player.period_s
+    return lead_s + wait + tr.duration_s + (AFTER_SWITCH_S[terrain] if after_s is None else after_s)
+
+
+def _simulated(rep: dict[str, Any], terrain: str, duration: float, p: SimParams, version: str) -> dict[str, Any]:
+    dt = p.timestep_s
+    return {"kind": rep["kind"], "name": rep["name"], "robot": rep["robot"], "source": rep["source"],
+            "valid": bool(rep["validity"]["valid"]), "terrain": terrain, "duration_s": duration,
+            "settle_s": p.settle_s, "timestep_s": dt, "control_rate_hz": 1 / dt, "engine": f"MuJoCo {version}"}
+

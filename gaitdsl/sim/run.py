@@ -1,0 +1,89 @@
+"""The run: hold the start pose, then step the physics at 1 kHz with the hips driven by the player.
+
+Each hip is a PD servo (MuJoCo's position actuator) tracking `gaitdsl.runtime.Player`'s
+positions, with its velocities as feed-forward.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .. import runtime as rt
+from .model import Model, SimParams, terrain_height
+from .trace import AFTER, BEFORE, DURING, Trace
+from .video import Recorder
+
+
+def orientation(q: Any) -> tuple[float, float, float, float]:
+    """(roll, pitch, yaw, tilt) in radians of the unit quaternion (w, x, y, z)."""
+    w, x, y, z = q
+    # rotation matrix rows used: R[2, :] (world z of body axes)
+    r20 = 2 * (x * z - w * y)
+    r21 = 2 * (y * z + w * x)
+    r22 = 1 - 2 * (x * x + y * y)
+    r10 = 2 * (x * y + w * z)
+    r00 = 1 - 2 * (y * y + z * z)
+    roll = math.atan2(r21, r22)
+    pitch = math.asin(max(-1.0, min(1.0, -r20)))
+    yaw = math.atan2(r10, r00)
+    tilt = math.acos(max(-1.0, min(1.0, r22)))
+    return roll, pitch, yaw, tilt
+
+
+def settle(mujoco: Any, m: Model, p: SimParams) -> None:
+    """Hold the start pose for `p.settle_s`, letting the body come to rest on its legs."""
+    for _ in range(int(round(p.settle_s / p.timestep_s))):
+        mujoco.mj_step(m.model, m.data)
+
+
+def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, duration: float, *,
+        switch_to: str | None = None, lead_s: float = 1.0, recorder: Recorder | None = None) -> Trace:
+    """Settle, then play `duration` s; with `switch_to`, request that gait after `lead_s` s.
+
+    `recorder` (a `video.Recorder`) is offered every step."""
+    settle(mujoco, m, p)
+    dt = p.timestep_s
+    ff = p.hip_kv_nms_rad / p.hip_kp_nm_rad
+    n = int(round(duration / dt))
+    tr = Trace.zeros(n)
+    tr.x_start = float(m.data.xpos[m.torso][0])
+    requested = False
+    for k in range(n):
+        t = k * dt
+        if switch_to is not None and not requested and t >= lead_s:
+            player.request(switch_to)
+            requested = True
+        f = player.step(dt)
+        m.data.ctrl[:] = f.position[:, 0] + ff * f.velocity[:, 0]
+        mujoco.mj_step(m.model, m.data)
+        _sample(tr, k, t + dt, m, p, terrain, f.position[:, 0])
+        if player.in_transition:
+            tr.mode[k] = DURING
+        else:
+            tr.mode[k] = AFTER if requested and len(player.history) > 1 else BEFORE
+        if recorder is not None:
+            recorder.maybe_capture(k, m.data)
+    return tr
+
+
+def _sample(tr: Trace, k: int, t: float, m: Model, p: SimParams, terrain: str, commanded: np.ndarray) -> None:
+    """Record sample `k` (time `t`) of the model's state after a step."""
+    data = m.data
+    x, y, z = (float(v) for v in data.xpos[m.torso])
+    tr.time[k], tr.x[k], tr.y[k], tr.z[k] = t, x, y, z
+    tr.height[k] = z - terrain_height(p, terrain, x, y)
+    tr.roll[k], tr.pitch[k], tr.yaw[k], tr.tilt[k] = orientation(data.xquat[m.torso])
+    tr.hip_error[k] = float(np.abs(data.qpos[m.hip_qpos] - commanded).max())
+    on_feet = on_body = False
+    for g1, g2 in data.contact.geom[:data.ncon].tolist():
+        if tr.first_step_contact_s is None and (g1 in m.steps or g2 in m.steps):
+            tr.first_step_contact_s = t
+        if g1 in m.ground or g2 in m.ground:
+            if g1 == m.torso_geom or g2 == m.torso_geom:
+                on_body = True
+            else:
+                on_feet = True
+    tr.feet_down[k], tr.body_down[k] = on_feet, on_body
