@@ -214,3 +214,31 @@ def test_summary_of_a_run_that_ends_before_the_switch(sim):
     assert r["transition"]["started_at_s"] is None and r["transition"]["ended_at_s"] is None
     assert "not finished when the run ended" in sim.summary_text(r)
 
+
+def test_metrics_read_the_trace_by_name():
+    """No MuJoCo needed: the metrics of a made-up trace that falls at its fourth sample."""
+    import numpy as np
+
+    from gaitdsl.sim import SimParams, Trace, metrics
+
+    tr = Trace.zeros(5)
+    tr.time[:] = np.arange(1, 6) * 0.001
+    tr.tilt[3:] = np.radians(70)  # past fall_tilt_deg (60) from the fourth sample on
+    tr.feet_down[:] = [True, False, False, True, False]
+    m = metrics.motion(tr, SimParams(), duration=0.005)
+    assert m["fell"] and m["fell_at_s"] == pytest.approx(0.004)
+    # a flight counts only before the fall: samples 2 and 3, not the last one
+    assert m["airborne_fraction"] == pytest.approx(0.4)
+    assert m["longest_airborne_s"] == pytest.approx(0.002) and m["first_airborne_at_s"] == pytest.approx(0.002)
+    assert m["max_tilt_deg"] == pytest.approx(70)
+    assert metrics.angles(tr, np.zeros(5, dtype=bool)) is None
+
+
+@pytest.mark.sim
+def test_the_library_refuses_a_file_with_errors(sim, write):
+    from gaitdsl.api import check
+
+    res = check([str(write("bad.gait", 'import "@rhex/rhex.gait"\ngait bad on rhex {\n    period -1 s\n}\n'))])
+    with pytest.raises(sim.SimSourceError) as e:
+        sim.simulate(res, "bad")
+    assert e.value.res is res
