@@ -277,7 +277,7 @@ class CompiledTransition(TransitionReport):
 
 def json_schema(model: type[BaseModel]) -> dict[str, Any]:
     """The JSON Schema of a document model, keys as the documents spell them (`from`, `class`)."""
-    return model.model_json_schema(by_alias=True, schema_generator=_Schema)
+    return {"$schema": _Schema.schema_dialect, **model.model_json_schema(by_alias=True, schema_generator=_Schema)}
 
 
 def _sorted(node: Any, in_properties: bool = False) -> Any:
