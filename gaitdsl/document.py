@@ -176,16 +176,17 @@ class LegSwitch(_Model):
     kind: Literal["flight", "pause", "lift"] = Field(
         description="`flight`: lifts off and touches down in the target gait; `pause`: stands still in "
                     "stance; `lift`: lifts off into a flight the target never lands (docs/language.md §8).")
-    start_s: float = Field(ge=0, description="When the switch starts, seconds from the transition's start.")
-    end_s: float = Field(ge=0, description="When it ends, seconds from the transition's start.")
-    ratio: float = Field(ge=0, le=1, description="This leg's recirculation ratio: its flight's length over "
+    start_s: float = Field(description="When the switch starts, seconds from the transition's start.")
+    end_s: float = Field(description="When it ends, seconds from the transition's start.")
+    ratio: float = Field(le=1, description="This leg's recirculation ratio: its flight's length over "
                                                  "its nominal flight in the target gait, at most 1; 1 for "
                                                  "`pause` and `lift`.")
 
 
 class TransitionReport(_ReportHead):
     """The report of one transition, without its table; `from`…`proven_optimal` are the
-    player's hand-over (docs/formats.md)."""
+    player's hand-over (docs/formats.md). Times and phases are as the file gives them: the
+    report of a transition with errors (G401, G406) may hold values no valid one has."""
 
     kind: Literal["transition"] = Field(description="`transition`.")
     name: str = Field(description="The transition's name.")
@@ -195,15 +196,16 @@ class TransitionReport(_ReportHead):
     leg_labels: list[str | None] = Field(description="Each leg's label, or null where the leg has none.")
     from_: str = Field(alias="from", description="The source gait's name.")
     to: str = Field(description="The target gait's name.")
-    source_phase: Phase = Field(description="Start the transition when the source gait reaches this phase.")
-    target_phase: Phase = Field(description="The target gait's phase at t = 0; after the transition continue "
+    source_phase: float = Field(description="Start the transition when the source gait reaches this phase "
+                                            "(as written: in [0, 1) in a transition that checks).")
+    target_phase: float = Field(description="The target gait's phase at t = 0; after the transition continue "
                                             "at target_phase + duration_s / target_period_s (mod 1).")
     source_period_s: float = Field(gt=0, description="The period the source gait runs at, seconds.")
     target_period_s: float = Field(gt=0, description="The period the target gait runs at after ground-speed "
                                                      "matching, seconds.")
-    duration_s: float = Field(ge=0, description="How long the transition lasts, seconds.")
+    duration_s: float = Field(description="How long the transition lasts, seconds (the `end` line).")
     legs_schedule: list[LegSwitch] = Field(description="Each leg's switch.")
-    recirculation_ratio: float = Field(ge=0, le=1, description="The smallest of the legs' ratios (1: no "
+    recirculation_ratio: float = Field(le=1, description="The smallest of the legs' ratios (1: no "
                                                                "flight shorter than in the target gait).")
     proven_optimal: bool | None = Field(
         description="true or false where `gaitc transition` has just searched it; null for a transition "

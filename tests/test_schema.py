@@ -117,6 +117,23 @@ def test_transition_documents_validate(tmp_path, a, b):
     assert isinstance(report["proven_optimal"], bool)
 
 
+@pytest.mark.parametrize("edit, code", [(("from tripod at 0.63", "from tripod at -1.5"), "G401"),
+                                        (("leg 3 flight 0.53 s", "leg 3 flight 0.5 s"), "G401"),
+                                        (("end 0.883 s", "end -2 s"), "G406")])
+def test_the_report_of_a_broken_transition_validates(tmp_path, edit, code):
+    """A transition with errors is still reported, with the values as written."""
+    text = (ROOT / "gaits" / "rhex" / "transitions" / "walk_to_stair_left.gait").read_text(encoding="utf-8")
+    assert edit[0] in text
+    broken = tmp_path / "t.gait"
+    broken.write_text(text.replace(edit[0], edit[1]).replace('import "../', 'import "@rhex/'), encoding="utf-8")
+    res = check([str(broken)])
+    doc = json.loads(_document(res.reports(), res.diagnostics))
+    assert doc["reports"] and code in {d["code"] for d in doc["diagnostics"]}
+    validate(Document, doc)
+    if code == "G401":  # a switch off the source's liftoffs: not analysed, so no stance
+        assert "stance" not in doc["reports"][0] and doc["reports"][0]["validity"]["rule"] == ""
+
+
 def test_a_failed_transition_document_validates(tmp_path):
     r = run_gaitc("transition", "@rhex/tripod.gait", "@rise/pentapod_left.gait", "-o", tmp_path / "t.gait",
                   "--format", "json")
