@@ -17,7 +17,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))  # this checkout's gaitdsl, wherever the script is run from
 
-from gaitdsl.document import SCHEMAS, schema_text
+from gaitdsl.document import SCHEMAS, schema_text  # noqa: E402  (after the path above)
 
 OUT = ROOT / "docs" / "schema"
 
