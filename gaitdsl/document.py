@@ -41,7 +41,8 @@ __all__ = [
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    # (no populate_by_name: a document spells `from` and `class`, never the Python names)
+    model_config = ConfigDict(extra="forbid")
 
 
 def _absent(description: str) -> Any:

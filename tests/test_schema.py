@@ -95,6 +95,18 @@ def test_a_document_with_diagnostics_and_an_invalid_gait_validates(tmp_path):
     assert hop["validity"]["violations"] and "joints" not in hop
 
 
+def test_the_error_document_of_simulate_json_validates(tmp_path):
+    """`gaitc simulate --json` on a source with errors prints the check document (its own
+    report of a run, `gaitc_sim`, is not described here)."""
+    bad = tmp_path / "bad.gait"
+    bad.write_text(QUAD.replace("duty 0.3", "duty 1.3"), encoding="utf-8")
+    r = run_gaitc("simulate", bad, "--name", "walk", "--json")
+    assert r.returncode == 1, r.stderr
+    doc = json.loads(r.stdout)
+    validate(Document, doc)
+    assert doc["reports"] == [] and "G305" in {d["code"] for d in doc["diagnostics"]}
+
+
 def test_documents_of_the_diagnostics_corpus_validate():
     """Every located and unlocated diagnostic the corpus gives fits the Diagnostic model."""
     corpus = sorted(p for p in (ROOT / "tests" / "diagnostics").iterdir() if p.suffix == ".gait" or p.is_dir())
@@ -187,6 +199,8 @@ MUTATIONS = {
     "extra field": lambda g, t: (GaitReport, {**g, "undocumented": 1}, "undocumented"),
     "extra nested field": lambda g, t: (TransitionReport, {**t, "validity": {**t["validity"], "x": 0}}, "x"),
     "null where absent is meant": lambda g, t: (GaitReport, {**g, "joints": None}, "joints"),
+    "the Python name of a key": lambda g, t: (TransitionReport, {("from_" if k == "from" else k): v
+                                                                 for k, v in t.items()}, "from"),
     "unknown switch kind": lambda g, t: (TransitionReport, {**t, "legs_schedule": [
         {**t["legs_schedule"][0], "kind": "hop"}]}, "kind"),
     "phase out of range": lambda g, t: (GaitReport, {**g, "offset": [1.5] * len(g["offset"])}, "offset"),
