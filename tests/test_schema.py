@@ -160,7 +160,8 @@ def test_compiled_json_tables_validate(tmp_path):
     quad.write_text(QUAD.replace("gait hop", "# gait hop"), encoding="utf-8")
     res, written = compile_paths([str(ROOT / "gaits" / "rhex")], tmp_path / "rhex", ["json"])
     assert not res.errors
-    run_gaitc("transition", quad, quad, "--from", "walk", "--to", "crawl", "-o", tmp_path / "t.gait")
+    r = run_gaitc("transition", quad, quad, "--from", "walk", "--to", "crawl", "-o", tmp_path / "t.gait")
+    assert r.returncode == 0, r.stderr
     quad_res, quad_written = compile_paths([str(quad), str(tmp_path / "t.gait")], tmp_path / "quad", ["json"],
                                            samples=20)
     assert not quad_res.errors
