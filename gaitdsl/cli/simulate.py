@@ -4,14 +4,36 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Optional
 
 import typer
 
-from ..loader import UsageError
+from .common import Command, Fmt, UsageError, app, document, emit_diagnostics, guard
 
-if TYPE_CHECKING:
-    from ..api import Result
+
+@app.command("simulate", cls=Command, short_help="Play a gait or transition on a MuJoCo model (needs [sim]).")
+def simulate_cmd(
+    path: str = typer.Argument(..., metavar="PATH",
+                               help="A .gait file with a gait or a transition (@rhex/tripod.gait)."),
+    duration: Optional[float] = typer.Option(None, "--duration", metavar="SECONDS",
+                                             help="Seconds simulated (default 3; a transition: 1 s of its source "
+                                                  "gait, the switch, then 2 s, or 10 s on stairs)."),
+    terrain: str = typer.Option("flat", "--terrain", metavar="flat|stairs", help="flat or stairs."),
+    name: Optional[str] = typer.Option(None, "--name", metavar="NAME",
+                                       help="Which declaration, when the file has several."),
+    json_: bool = typer.Option(False, "--json", help="Print the report as JSON."),
+    render: Optional[Path] = typer.Option(None, "--render", metavar="FILE",
+                                          help="Save the last frame as a PNG (MuJoCo EGL)."),
+    video: Optional[Path] = typer.Option(None, "--video", metavar="FILE",
+                                         help="Record the run: OUT.gif, or OUT.mp4 where ffmpeg "
+                                              "is installed (25 frames per simulated second)."),
+) -> None:
+    """Play a gait or transition on a RHex-like MuJoCo model; report speed, roll, pitch, falls."""
+
+    def body() -> int:
+        return run(path, duration, terrain, name, json_, render, video)
+
+    guard(body)
 
 
 def run(path: str, duration: float | None, terrain: str, name: str | None, json_: bool, render: Path | None,
@@ -19,8 +41,7 @@ def run(path: str, duration: float | None, terrain: str, name: str | None, json_
     """The command's body: its exit status (usage errors are raised as `UsageError`)."""
     # imported here: gaitdsl.sim brings numpy, and cli/__init__ may import this module early
     from .. import sim
-    from ..api import blocking_errors, check
-    from . import Fmt, _document, _emit_diagnostics
+    from ..api import blocking_errors, check, select
 
     if terrain not in ("flat", "stairs"):
         raise UsageError(f"--terrain must be flat or stairs, not {terrain!r}")
@@ -37,32 +58,14 @@ def run(path: str, duration: float | None, terrain: str, name: str | None, json_
         res = check([path])
         if blocking_errors(res, allow_invalid=True):  # an invalid gait is still simulated
             if json_:
-                typer.echo(_document([], res.diagnostics))
+                typer.echo(document([], res.diagnostics))
             else:
-                _emit_diagnostics(res, Fmt.text)
+                emit_diagnostics(res, Fmt.text)
             return 1
-        r = sim.simulate(res, _pick(res, name, path), duration=duration, terrain=terrain,
+        r = sim.simulate(res, select(res, name, path, prefer_transition=True), duration=duration, terrain=terrain,
                          render=str(render) if render else None, video=str(video) if video else None)
     except ValueError as e:
         typer.echo(f"gaitc: error: {e}", err=True)
         return 1
     typer.echo(json.dumps(r, indent=2, ensure_ascii=False) if json_ else sim.summary_text(r))
     return 0
-
-
-def _pick(res: Result, name: str | None, path: str) -> str:
-    """The gait or transition to simulate: `name`, the file's only one, or its only transition."""
-    names = [n for n in res.reported if n in res.gaits or n in res.transitions]
-    if name is not None:
-        if name not in names:
-            raise UsageError(f"{path} declares no gait or transition {name!r} (it has: {', '.join(names) or 'none'})")
-        return name
-    if len(names) == 1:
-        return names[0]
-    if not names:
-        raise UsageError(f"{path} declares no gait or transition")
-    # a file with a transition and the gaits it imports: prefer the transition
-    trs = [n for n in names if n in res.transitions]
-    if len(trs) == 1:
-        return trs[0]
-    raise UsageError(f"{path} declares several: {', '.join(names)}; choose one with --name")
