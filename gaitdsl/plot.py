@@ -24,13 +24,12 @@ from __future__ import annotations
 import io
 import math
 from fractions import Fraction
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
 from .rules import AllOf, Compare, rule_text
-from .stance import Interval, leg_stance_pieces, sweep
+from .stance import Interval, leg_stance_pieces, merge_pieces, stance_in_time, sweep
 
 TWO_PI = 2 * math.pi
 DPI = 100
@@ -123,37 +122,6 @@ def leg_spans(intervals: Sequence[Interval], leg: int) -> list[Span]:
     return out
 
 
-def gait_spans_in_time(offset: Fraction, duty: Fraction, phase0: Fraction, period: Fraction,
-                       t0: Fraction, t1: Fraction) -> list[Span]:
-    """Stance spans of one leg, in seconds within [t0, t1), of a gait running at phase
-    phase0 + t / period (exact)."""
-    if duty <= 0 or t1 <= t0:
-        return []
-    if duty >= 1:
-        return [(t0, t1)]
-    p0, p1 = phase0 + t0 / period, phase0 + t1 / period
-    out: list[Span] = []
-    n = math.floor(p0 - offset) - 1
-    while n + offset < p1:
-        a, b = max(n + offset, p0), min(n + offset + duty, p1)
-        if a < b:
-            out.append(((a - phase0) * period, (b - phase0) * period))
-        n += 1
-    return out
-
-
-def merge_spans(spans: Sequence[Span]) -> list[Span]:
-    out: list[Span] = []
-    for a, b in sorted(spans):
-        if a >= b:
-            continue
-        if out and a <= out[-1][1]:
-            out[-1] = (out[-1][0], max(out[-1][1], b))
-        else:
-            out.append((a, b))
-    return out
-
-
 def wrap_path(x: np.ndarray, theta: np.ndarray, lo: float):
     """Wrap a continuous angle path into [lo, lo + 2π).
 
@@ -230,10 +198,10 @@ def transition_stance_spans(ta) -> tuple[list[list[Span]], list[Interval]]:
     inner = ta.stance.intervals if ta.stance is not None else []
     spans: list[list[Span]] = []
     for i in range(len(t.robot.legs)):
-        s = gait_spans_in_time(A.offsets[i], A.duties[i], t.source_phase, A.period, lo, Fraction(0))
+        s = stance_in_time(A.offsets[i], A.duties[i], t.source_phase, A.period, lo, Fraction(0))
         s += leg_spans(inner, i)
-        s += gait_spans_in_time(B.offsets[i], B.duties[i], t.target_phase, t.target_period, dur, hi)
-        spans.append(merge_spans(s))
+        s += stance_in_time(B.offsets[i], B.duties[i], t.target_phase, t.target_period, dur, hi)
+        spans.append(merge_pieces(s))
     return spans, sweep(spans, lo, hi)
 
 

@@ -8,6 +8,7 @@ for B breakpoints, no sampling. Stance sets are bitmasks (bit i = leg i in leg o
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Iterable, Sequence
@@ -96,3 +97,37 @@ def stance_intervals(offsets: Sequence[Fraction], duties: Sequence[Fraction]) ->
     """Exact stance intervals of a gait over one cycle [0, 1)."""
     return sweep([leg_stance_pieces(o, d) for o, d in zip(offsets, duties)], Fraction(0), Fraction(1))
 
+
+
+# ----------------------------------------------------------------- stance in time
+
+def stance_in_time(offset: Fraction, duty: Fraction, phase0: Fraction, period: Fraction,
+                   lo: Fraction, hi: Fraction) -> list[tuple[Fraction, Fraction]]:
+    """One leg's stance pieces inside [lo, hi) seconds, its gait running at phase
+    phase0 + t / period (touchdown k at t = (offset + k − phase0)·period); exact."""
+    if hi <= lo or duty <= 0:
+        return []
+    if duty >= 1:
+        return [(lo, hi)]
+    out = []
+    k = math.floor(phase0 + lo / period - offset) - 1
+    while True:
+        td = (offset + k - phase0) * period
+        if td >= hi:
+            break
+        a, b = max(td, lo), min(td + duty * period, hi)
+        if a < b:
+            out.append((a, b))
+        k += 1
+    return out
+
+
+def merge_pieces(pieces: Iterable[tuple[Fraction, Fraction]]) -> list[tuple[Fraction, Fraction]]:
+    """The union of half-open pieces, as sorted disjoint pieces (touching ones joined)."""
+    out: list[tuple[Fraction, Fraction]] = []
+    for a, b in sorted(x for x in pieces if x[0] < x[1]):
+        if out and a <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((a, b))
+    return out

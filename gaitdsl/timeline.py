@@ -27,7 +27,7 @@ from .compile import Table, TableError
 from .errors import Diagnostic, Span, diag
 from .model import Gait, LegSwitch, Robot, Transition
 from .report import SCHEMA_VERSION, legs_of, num, stance_json, stance_range, stance_table_text, validity_json, verdict_text
-from .stance import Interval, sweep
+from .stance import Interval, merge_pieces, stance_in_time, sweep
 
 MATCH_TOLERANCE = Fraction(1, 1000)  # s: a written instant matches an event within 1 ms
 MAX_CYCLES = 1000  # a transition longer than this many cycles of its faster gait is refused (G505)
@@ -43,26 +43,7 @@ def phase_at(phase0: Fraction, period: Fraction, t: Fraction) -> Fraction:
 def stance_pieces_in_time(g: Gait, leg: int, phase0: Fraction, period: Fraction,
                           lo: Fraction, hi: Fraction) -> list[tuple[Fraction, Fraction]]:
     """Leg `leg` of gait g, run at phase0 + t/period: its stance pieces inside [lo, hi)."""
-    if hi <= lo:
-        return []
-    rho, delta = g.offsets[leg], g.duties[leg]
-    if delta <= 0:
-        return []
-    if delta >= 1:
-        return [(lo, hi)]
-    out = []
-    # touchdown k at t = (rho + k - phase0) * period
-    k = math.floor(phase_at(phase0, period, lo) - rho) - 1
-    while True:
-        td = (rho + k - phase0) * period
-        if td >= hi:
-            break
-        lift = td + delta * period
-        a, b = max(td, lo), min(lift, hi)
-        if a < b:
-            out.append((a, b))
-        k += 1
-    return out
+    return stance_in_time(g.offsets[leg], g.duties[leg], phase0, period, lo, hi)
 
 
 def _t(x: Fraction) -> str:
@@ -270,7 +251,7 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
         if s.kind == "pause" and s.end > s.start:
             p.append((s.start, s.end))
         p += stance_pieces_in_time(B, s.leg, b0, TB, s.end, end)
-        pieces.append(_merge(p))
+        pieces.append(merge_pieces(p))
     if end > 0:
         intervals = sweep(pieces, Fraction(0), end)
     else:
@@ -295,16 +276,6 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
     else:
         ta.plans = [LegPlan(s, 0.0, 0.0, [], _ratio(B, TB, s)) for s in snapped]
     return ta
-
-
-def _merge(p: list[tuple[Fraction, Fraction]]) -> list[tuple[Fraction, Fraction]]:
-    out: list[tuple[Fraction, Fraction]] = []
-    for a, b in sorted(x for x in p if x[0] < x[1]):
-        if out and a <= out[-1][1]:
-            out[-1] = (out[-1][0], max(out[-1][1], b))
-        else:
-            out.append((a, b))
-    return out
 
 
 def _ratio(B: Gait, TB: Fraction, s: LegSwitch) -> float:
