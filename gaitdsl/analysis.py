@@ -19,7 +19,7 @@ from .shapes import Curve, ShapeProblem, build_curve
 from .stance import Interval, class_name, stance_intervals
 
 if TYPE_CHECKING:
-    from .compile import Table
+    from .compile import SampledTable
 
 SPEED_MISMATCH = Fraction(1, 100)  # SPEC §1: warn above 1 %
 
@@ -76,7 +76,7 @@ class Analysis(Protocol):
     def report(self) -> dict[str, Any]: ...
     def text(self) -> str: ...
     def summary_lines(self) -> list[str]: ...
-    def table(self, samples: int) -> Table: ...
+    def table(self, samples: int) -> SampledTable: ...
 
 
 @dataclass
@@ -130,7 +130,7 @@ class GaitAnalysis:
         return [gait_summary_line(self)] + [f"    invalid on [{float(v.start):.6g}, {float(v.end):.6g}): {v.reason}"
                                             for v in self.stance.violations]
 
-    def table(self, samples: int) -> Table:
+    def table(self, samples: int) -> SampledTable:
         """The checked lookup table over one cycle."""
         from .compile import gait_table
 

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, cast
 
 from .analysis import Analysis, GaitAnalysis, analyse
 from .check import Checked, build
-from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, Table
+from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, SampledTable
 from .errors import Diagnostic, diag
 from .loader import UsageError, load as load_files
 from .model import Robot
@@ -113,7 +113,7 @@ def select(res: Result, wanted: str | None, path: str, *, flag: str = "--name", 
     raise UsageError(f"{path} declares {len(names)} {whats} ({', '.join(names)}); choose one with {flag}")
 
 
-def table_of(res: Result, name: str, samples: int = DEFAULT_SAMPLES) -> Table:
+def table_of(res: Result, name: str, samples: int = DEFAULT_SAMPLES) -> SampledTable:
     """The checked table of one gait or transition of `res`."""
     return res.analyses[name].table(samples)
 

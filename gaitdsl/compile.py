@@ -1,6 +1,6 @@
 """Stage 4: checked lookup tables.
 
-A `Table` holds plain numpy arrays with documented shapes:
+A `SampledTable` (the compiler's; `gaitdsl.runtime.Table` is the player's) holds plain numpy arrays with documented shapes:
   grid      [S]        phase k/S (gaits) or time in seconds (transitions)
   position  [S, L, J]  joint angle, rad, unwrapped (a rotary joint gains 2π per cycle)
   velocity  [S, L, J]  exact time derivative of position, rad/s
@@ -30,7 +30,7 @@ class TableError(AssertionError):
 
 
 @dataclass(frozen=True)
-class Table:
+class SampledTable:
     kind: str  # "gait" | "transition"
     grid: np.ndarray
     position: np.ndarray
@@ -60,7 +60,7 @@ def _local_phase(k: np.ndarray, n: int, offset: Fraction, duty: Fraction):
     return u, np.asarray(stance, dtype=bool), np.asarray(wrapped, dtype=bool)
 
 
-def gait_table(a: GaitAnalysis, samples: int = DEFAULT_SAMPLES) -> Table:
+def gait_table(a: GaitAnalysis, samples: int = DEFAULT_SAMPLES) -> SampledTable:
     """Sample a checked gait at phases k/samples, k = 0..samples-1, and verify the result."""
     g = a.gait
     robot = g.robot
@@ -85,7 +85,7 @@ def gait_table(a: GaitAnalysis, samples: int = DEFAULT_SAMPLES) -> Table:
                 np.subtract(theta, 2 * math.pi, out=theta, where=wrapped)
             pos[:, i, j] = theta
             np.multiply(dtheta, f, out=vel[:, i, j])
-    table = Table("gait", grid, pos, vel, contact, tuple(robot.leg_ids),
+    table = SampledTable("gait", grid, pos, vel, contact, tuple(robot.leg_ids),
                   tuple(j.name for j in robot.joints), float(g.period))
     verify_gait_table(a, table)
     return table
@@ -105,7 +105,7 @@ def contact_from_intervals(intervals: list[Interval], n_legs: int, samples: int,
     return out
 
 
-def verify_gait_table(a: GaitAnalysis, t: Table) -> None:
+def verify_gait_table(a: GaitAnalysis, t: SampledTable) -> None:
     """Check a gait table against the exact model; raise TableError on any disagreement."""
     g = a.gait
     expect = contact_from_intervals(a.stance.intervals, len(g.robot.legs), t.samples)

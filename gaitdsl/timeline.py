@@ -23,7 +23,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 
 from .analysis import GaitAnalysis, StanceAnalysis, analyse_intervals
-from .compile import Table, TableError
+from .compile import SampledTable, TableError
 from .errors import Diagnostic, Span, diag
 from .model import Gait, LegSwitch, Robot, Transition
 from .report import SCHEMA_VERSION, legs_of, num, stance_json, stance_range, stance_table_text, validity_json, verdict_text
@@ -150,7 +150,7 @@ class TransitionAnalysis:
         """The `gaitc check validity` line."""
         return [transition_summary_line(self)]
 
-    def table(self, samples: int) -> Table:
+    def table(self, samples: int) -> SampledTable:
         """The checked lookup table over the transition's duration."""
         return transition_table(self, samples)
 
@@ -516,7 +516,7 @@ def exact_contacts(ta: TransitionAnalysis, times: list[Fraction]) -> np.ndarray:
     return out
 
 
-def transition_table(ta: TransitionAnalysis, samples: int = 1000) -> Table:
+def transition_table(ta: TransitionAnalysis, samples: int = 1000) -> SampledTable:
     """Sample a checked transition at times k·D/(N−1), k = 0..N−1, and verify it."""
     robot = ta.transition.robot
     n = max(samples, 2)
@@ -524,13 +524,13 @@ def transition_table(ta: TransitionAnalysis, samples: int = 1000) -> Table:
     grid = np.array([float(t) for t in exact_times])
     pos, vel, _ = sample_transition(ta, grid)
     contact = exact_contacts(ta, exact_times)
-    table = Table("transition", grid, pos, vel, contact, tuple(robot.leg_ids),
+    table = SampledTable("transition", grid, pos, vel, contact, tuple(robot.leg_ids),
                   tuple(j.name for j in robot.joints), float(ta.duration))
     _verify(ta, table, exact_times)
     return table
 
 
-def _verify(ta: TransitionAnalysis, t: Table, exact_times: list[Fraction]) -> None:
+def _verify(ta: TransitionAnalysis, t: SampledTable, exact_times: list[Fraction]) -> None:
     if ta.stance is None:
         return
     # contacts against the swept intervals (independent of the per-leg evaluation)
