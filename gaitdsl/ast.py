@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Union
+from typing import Literal, NamedTuple, Union
 
 from .errors import Span
 
@@ -81,9 +81,12 @@ class Not:
     span: Span
 
 
+RuleQuantity = Literal["stance", "margin"]
+
+
 @dataclass(frozen=True)
 class Compare:
-    quantity: str  # "stance" | "margin"
+    quantity: RuleQuantity
     group: Name | None
     op: str
     value: Num
@@ -118,7 +121,7 @@ class Buehler:
 
 @dataclass(frozen=True)
 class Keyframe:
-    part: str  # "stance" | "flight"
+    part: Literal["stance", "flight"]
     at: Num
     angle: Num
     unit: Unit | None
@@ -127,7 +130,7 @@ class Keyframe:
 
 @dataclass(frozen=True)
 class Keyframes:
-    interp: str  # "linear" | "cubic"
+    interp: Literal["linear", "cubic"]
     keys: tuple[Keyframe, ...]
     span: Span
 
@@ -145,10 +148,13 @@ class LegDecl:
     span: Span
 
 
+JointKind = Literal["rotary", "limited"]
+
+
 @dataclass(frozen=True)
 class JointDecl:
     name: Name
-    kind: str  # "rotary" | "limited"
+    kind: JointKind
     lo: Values | None
     hi: Values | None
     max_speed: Values | None
@@ -180,10 +186,13 @@ class PauseDecl:
     span: Span
 
 
+RobotItem = Union[LegDecl, JointDecl, ComDecl, GroupDecl, ValidDecl, PauseDecl]
+
+
 @dataclass(frozen=True)
 class RobotDecl:
     name: Name
-    items: tuple
+    items: tuple[RobotItem, ...]
     span: Span
     file: str
 
@@ -196,11 +205,14 @@ class ShapeDecl:
     file: str
 
 
+SettingKey = Literal["period", "frequency", "stride", "offset", "duty", "shape"]
+
+
 @dataclass(frozen=True)
 class GaitSetting:
     """One line of a gait block; `leg` is set for `leg ID …` overrides."""
 
-    key: str  # period | frequency | stride | offset | duty | shape
+    key: SettingKey
     value: Values | ShapeExpr
     leg: Name | None
     joint: Name | None
@@ -217,10 +229,13 @@ class GaitDecl:
     file: str
 
 
+SwitchKind = Literal["flight", "pause", "lift"]
+
+
 @dataclass(frozen=True)
 class Switch:
     leg: Name
-    kind: str  # "flight" | "pause" | "lift"
+    kind: SwitchKind
     start: Num
     start_unit: Unit | None
     end: Num
@@ -228,15 +243,30 @@ class Switch:
     span: Span
 
 
+class GaitAt(NamedTuple):
+    """A `from G at X` or `to G at X` line (a tuple, so it may still be read by position)."""
+
+    gait: Name
+    phase: Num
+    span: Span
+
+
+class ValuesAt(NamedTuple):
+    """A `target period T` or `end T` line: the value and the whole line's span."""
+
+    value: Values
+    span: Span
+
+
 @dataclass(frozen=True)
 class TransitionDecl:
     name: Name
     robot: Name
-    source: tuple  # ((Name gait, Num phase, Span), ...)
-    target: tuple
-    target_period: tuple  # (Values, Span) items
+    source: tuple[GaitAt, ...]
+    target: tuple[GaitAt, ...]
+    target_period: tuple[ValuesAt, ...]
     switches: tuple[Switch, ...]
-    end: tuple  # (Values, Span) items
+    end: tuple[ValuesAt, ...]
     rules: tuple[ValidDecl, ...]
     span: Span
     file: str
