@@ -8,22 +8,21 @@ a stable code, the expected tokens in words, and a hint for the common cases.
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from fractions import Fraction
 from functools import lru_cache
+from typing import Literal, NamedTuple
 
-from lark import Lark, Token, Tree
+from lark import Lark, Token, Transformer_NonRecursive, Tree, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 from lark.lark import PostLex
+from lark.tree import Meta
 
 from . import ast
 from .errors import Diagnostic, GaitError, Span, diag
 from .resources import grammar_file
 
-KEYWORDS = frozenset(
-    """import robot leg at joint rotary limited max speed com group valid when stance pause
-    allowed forbidden or and not always margin gait on period frequency stride offset duty
-    shape buehler keyframes linear cubic flight lift transition from to target end""".split()
-)
+KEYWORDS: frozenset[str]  # the grammar's words, computed on first use: see `keywords()`
 UNITS = ("deg", "rad", "s", "ms", "Hz", "m", "cm", "mm", "rad/s", "deg/s")
 MAX_EXPONENT = 1000  # |exponent| of a decimal literal; refused before building a huge Fraction
 MAX_DIGITS = 60  # digits in a decimal literal (one with a point or an exponent)
@@ -68,9 +67,10 @@ class _KeywordBoundary(PostLex):
     always_accept = ()
 
     def process(self, stream):
+        words = keywords()
         prev = None
         for tok in stream:
-            if (prev is not None and prev.type not in _NOT_KEYWORD_TYPES and str(prev) in KEYWORDS
+            if (prev is not None and prev.type not in _NOT_KEYWORD_TYPES and str(prev) in words
                     and tok.start_pos == prev.end_pos and _WORD.match(str(tok))):
                 raise _GluedKeyword(prev)
             prev = tok
@@ -89,48 +89,140 @@ def parser() -> Lark:
         cache=True,
     )
 
+# an alternation of plain strings, which lark compiles to one pattern: `"linear" | "cubic"`
+_ALTERNATION = re.compile(r"\(\?:([^()\\]*)\)")
 
-def _span(file: str, obj) -> Span:
-    if isinstance(obj, Token):
-        return Span(file, obj.line, obj.column, obj.end_line, obj.end_column)
-    m = obj.meta
-    if getattr(m, "empty", True):
+
+@lru_cache(maxsize=1)
+def keywords() -> frozenset[str]:
+    """The reserved words: every word the grammar spells out, whether anonymous (`"leg"`)
+    or a named terminal of alternatives (`INTERP: "linear" | "cubic"`). Read from the
+    parser's terminals, so it costs no parse of its own."""
+    words: set[str] = set()
+    for t in parser().terminals:
+        if t.pattern.type == "str":
+            alternatives = [t.pattern.value]
+        else:
+            m = _ALTERNATION.fullmatch(t.pattern.value)
+            alternatives = m.group(1).split("|") if m else []
+        words.update(w for w in alternatives if w.isidentifier())
+    return frozenset(words)
+
+
+def __getattr__(name: str) -> frozenset[str]:
+    if name == "KEYWORDS":
+        return keywords()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _span(file: str, at: Token | Meta) -> Span:
+    """Where a token, or the tree whose `meta` this is, was written."""
+    if isinstance(at, Token):
+        return Span(file, at.line, at.column, at.end_line, at.end_column)
+    if getattr(at, "empty", True):
         return Span(file, 1, 1, 1, 1)
-    return Span(file, m.line, m.column, m.end_line, m.end_column)
+    return Span(file, at.line, at.column, at.end_line, at.end_column)
 
 
 def _join(a: Span, b: Span) -> Span:
     return Span(a.file, a.line, a.column, b.end_line, b.end_column)
 
 
-class _Builder:
-    """Turns the Lark tree of one file into `ast` nodes, collecting number errors."""
+def _start(span: Span) -> tuple[int, int]:
+    return span.line, span.column
+
+
+def _end(span: Span) -> tuple[int, int]:
+    return span.end_line, span.end_column
+
+
+# ----------------------------------------------------------------- tree → ast
+# The values passed between the callbacks below are NamedTuples, read by name: cheaper to
+# create at import than dataclasses, which matters because `gaitc check` imports this.
+
+class _Literal(NamedTuple):
+    """`p` or `p/q` as written. Its reader turns it into an `ast.Num`, because only the
+    reader knows whether it is a transition's phase or time (see `_ToAst._num`)."""
+
+    top: Token
+    bottom: Token | None
+    span: Span
+
+
+class _Quantity(NamedTuple):
+    """`number [unit]`, read like a `_Literal`."""
+
+    number: _Literal
+    unit: ast.Unit | None
+    span: Span
+
+
+class _QuantityRef(NamedTuple):
+    quantity: ast.RuleQuantity
+    group: ast.Name | None
+
+
+class _JointKind(NamedTuple):
+    kind: ast.JointKind
+    lo: ast.Values | None
+    hi: ast.Values | None
+
+
+class _TransitionLine(NamedTuple):
+    """A `from`, `to`, `target period` or `end` line, with the `TransitionDecl` field it fills."""
+
+    field: Literal["source", "target", "target_period", "end"]
+    value: ast.GaitAt | ast.ValuesAt
+
+
+class _Found(NamedTuple):
+    """A diagnostic and where in the file its check stands (see `_ToAst.diagnostics`)."""
+
+    at: tuple[int, int]
+    diagnostic: Diagnostic
+
+
+@v_args(inline=True, meta=True)
+class _ToAst(Transformer_NonRecursive):
+    """Turns the Lark tree of one file into `ast` nodes, collecting number and name errors.
+
+    Non-recursive, so that a long `and` chain cannot overflow the stack; rules nested
+    deeper than MAX_RULE_DEPTH were cut beforehand by `_limit_rule_depth`."""
 
     def __init__(self, file: str):
+        super().__init__(visit_tokens=False)
         self.file = file
-        self.errors: list[Diagnostic] = []
+        self._found: list[_Found] = []
 
-    def sp(self, obj) -> Span:
-        return _span(self.file, obj)
+    def diagnostics(self) -> list[Diagnostic]:
+        """The errors in file order, except that a robot, gait or transition's own name is
+        checked when its block ends and a joint's name after its limits (the order the
+        diagnostics have always come in)."""
+        return [f.diagnostic for f in sorted(self._found, key=lambda f: f.at)]
+
+    def _error(self, at: tuple[int, int], code: str, message: str, span: Span, hint: str) -> None:
+        self._found.append(_Found(at, diag(code, message, span, hint)))
+
+    def _sp(self, at: Token | Meta) -> Span:
+        return _span(self.file, at)
 
     # ---------------------------------------------------------- leaves
-    def name(self, tok: Token) -> ast.Name:
-        return ast.Name(str(tok), self.sp(tok))
+    def _name(self, tok: Token) -> ast.Name:
+        return ast.Name(str(tok), self._sp(tok))
 
-    def decl_name(self, tok: Token) -> ast.Name:
+    def _declared(self, name: ast.Name, at: tuple[int, int] | None = None) -> ast.Name:
         """A name being declared: keywords are refused here (SPEC §2)."""
-        n = self.name(tok)
-        if n.text in KEYWORDS:
-            self.errors.append(diag("G211", f"`{n.text}` is a keyword and cannot be used as a name",
-                                    n.span, f"choose another name, e.g. `{n.text}_1`"))
-        return n
+        if name.text in keywords():
+            self._error(at or _start(name.span), "G211", f"`{name.text}` is a keyword and cannot be used as a name",
+                        name.span, f"choose another name, e.g. `{name.text}_1`")
+        return name
 
-    def _range_error(self, text: str, span: Span) -> None:
+    def _range_error(self, at: tuple[int, int], text: str, span: Span) -> None:
         shown = text if len(text) <= 40 else f"{text[:20]}…{text[-10:]}"
-        self.errors.append(diag("G105", f"number {shown} is out of range", span,
-                                "numbers are 0 or between 1e-100 and 1e15 in magnitude"))
+        self._error(at, "G105", f"number {shown} is out of range", span,
+                    "numbers are 0 or between 1e-100 and 1e15 in magnitude")
 
-    def decimal(self, tok: Token, fraction_part: bool = False) -> Fraction | None:
+    def _decimal(self, at: tuple[int, int], tok: Token, fraction_part: bool = False) -> Fraction | None:
         """The exact value of a literal; None (after a G105) when it is out of range.
 
         The two literals of a fraction are not range-checked on their own (an exact
@@ -142,9 +234,9 @@ class _Builder:
             # The NUM pattern's `\d` also matches other scripts' digits (`၅`, `٠.٦٣`), which
             # Fraction would read as 5 and 0.63: refuse them rather than guess.
             i = next(i for i, ch in enumerate(text) if not ch.isascii())
-            at = Span(self.file, tok.line, tok.column + i, tok.line, tok.column + i + 1)
-            self.errors.append(diag("G101", f"unexpected character {text[i]!r} in number {text}", at,
-                                    "write numbers with the digits 0-9"))
+            where = Span(self.file, tok.line, tok.column + i, tok.line, tok.column + i + 1)
+            self._error(at, "G101", f"unexpected character {text[i]!r} in number {text}", where,
+                        "write numbers with the digits 0-9")
             return None
         mantissa, _, exponent = text.lower().partition("e")
         digits = sum(ch.isdigit() for ch in mantissa)
@@ -154,219 +246,251 @@ class _Builder:
                     "that many in each part)" if whole else
                     f"write a decimal with at most {MAX_DIGITS} digits (use an exponent: 1.5e-9), or an exact "
                     f"fraction of whole numbers `p/q` (up to {MAX_WHOLE_DIGITS} digits each)")
-            self.errors.append(diag("G105", f"number {text[:20]}… has {digits} digits", self.sp(tok), hint))
+            self._error(at, "G105", f"number {text[:20]}… has {digits} digits", self._sp(tok), hint)
             return None
         if exponent and (len(exponent.lstrip("+-").lstrip("0")) > 6 or abs(int(exponent)) > MAX_EXPONENT):
-            self._range_error(text, self.sp(tok))
+            self._range_error(at, text, self._sp(tok))
             return None
         value = Fraction(text)
         if value and not fraction_part and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:
-            self._range_error(text, self.sp(tok))
+            self._range_error(at, text, self._sp(tok))
             return None
         return value
 
-    def num(self, tree: Tree, tick: bool = False) -> ast.Num:
+    def _num(self, lit: _Literal, tick: bool = False) -> ast.Num:
         """`tick`: a transition's phase or time, where a fraction of whole numbers may be
         below 1e-100 (its digits bound it, and gaitc writes exact ticks of long fractions)."""
-        top, bottom = tree.children
-        value = self.decimal(top, fraction_part=bottom is not None)
+        top, bottom, at = lit.top, lit.bottom, _start(lit.span)
+        value = self._decimal(at, top, fraction_part=bottom is not None)
         text = str(top)
         if bottom is not None:
-            d = self.decimal(bottom, fraction_part=True)
+            d = self._decimal(at, bottom, fraction_part=True)
             text = f"{top}/{bottom}"
             if d == 0:
-                self.errors.append(diag("G316", f"{text} divides by zero", self.sp(tree),
-                                        "a fraction's denominator must not be 0"))
+                self._error(at, "G316", f"{text} divides by zero", lit.span, "a fraction's denominator must not be 0")
             elif value is not None and d is not None:
                 value = value / d
                 lowest = 0 if tick and _whole(top) and _whole(bottom) else MIN_MAGNITUDE
                 if value and not lowest <= abs(value) <= MAX_MAGNITUDE:
-                    self._range_error(text, self.sp(tree))
+                    self._range_error(at, text, lit.span)
                     value = None
             else:
                 value = None
-        return ast.Num(value if value is not None else Fraction(0), text, self.sp(tree))
+        return ast.Num(value if value is not None else Fraction(0), text, lit.span)
 
-    def unit(self, tree: Tree | None) -> ast.Unit | None:
-        if tree is None:
-            return None
-        tok = tree.children[0]
-        return ast.Unit(str(tok), self.sp(tok))
+    def _quantity_values(self, q: _Quantity, tick: bool = False) -> ast.Values:
+        return ast.Values((self._num(q.number, tick),), q.unit, q.span)
 
-    def values(self, tree: Tree) -> ast.Values:
-        *nums, unit = tree.children
-        return ast.Values(tuple(self.num(n) for n in nums), self.unit(unit), self.sp(tree))
+    def number(self, meta: Meta, top: Token, bottom: Token | None) -> _Literal:
+        return _Literal(top, bottom, self._sp(meta))
 
-    def quantity(self, tree: Tree, tick: bool = False) -> ast.Values:
-        n, unit = tree.children
-        return ast.Values((self.num(n, tick),), self.unit(unit), self.sp(tree))
+    def quantity(self, meta: Meta, number: _Literal, unit: ast.Unit | None) -> _Quantity:
+        return _Quantity(number, unit, self._sp(meta))
 
-    def leg_id(self, tree: Tree) -> ast.Name:
-        return self.name(tree.children[0])
+    def unit(self, meta: Meta, tok: Token) -> ast.Unit:
+        return ast.Unit(str(tok), self._sp(tok))
 
-    def point(self, tree: Tree) -> ast.Point:
-        x, y, unit = tree.children
-        return ast.Point(self.num(x), self.num(y), self.unit(unit), self.sp(tree))
+    def values(self, meta: Meta, *children: _Literal | ast.Unit | None) -> ast.Values:
+        *nums, unit = children
+        return ast.Values(tuple(self._num(n) for n in nums), unit, self._sp(meta))  # type: ignore[arg-type]
+
+    def leg_id(self, meta: Meta, tok: Token) -> ast.Name:
+        return self._name(tok)
+
+    def point(self, meta: Meta, x: _Literal, y: _Literal, unit: ast.Unit | None) -> ast.Point:
+        return ast.Point(self._num(x), self._num(y), unit, self._sp(meta))
 
     # ---------------------------------------------------------- rules
-    def rule(self, t: Tree, depth: int = 0) -> ast.RuleNode:
-        s = self.sp(t)
-        if depth > MAX_RULE_DEPTH:
-            self.errors.append(diag("G504", f"rule nested deeper than {MAX_RULE_DEPTH} levels", s,
-                                    "simplify the rule: `not not R` is R, and parentheses around a "
-                                    "comparison are not needed"))
-            return ast.Always(s)
-        if t.data == "always":
-            return ast.Always(s)
-        if t.data in ("and_", "or_"):
-            # A chain `a and b and c …` is one level, however long: walk the left spine
-            # iteratively (LALR builds it left-nested) so a long chain cannot overflow.
-            operands = []
-            node = t
-            while isinstance(node, Tree) and node.data == t.data:
-                operands.append(node.children[1])
-                node = node.children[0]
-            operands.append(node)
-            operands.reverse()
-            cls = ast.And if t.data == "and_" else ast.Or
-            acc = self.rule(operands[0], depth + 1)
-            for o in operands[1:]:
-                right = self.rule(o, depth + 1)
-                acc = cls(acc, right, _join(acc.span, right.span))
-            return acc
-        if t.data == "not_":
-            return ast.Not(self.rule(t.children[0], depth + 1), s)
-        if t.data == "comparison":
-            ref, op, n, unit = t.children
-            group = None
-            if ref.data == "stance_ref" and ref.children[0] is not None:
-                group = self.name(ref.children[0])
-            qty = "stance" if ref.data == "stance_ref" else "margin"
-            return ast.Compare(qty, group, str(op), self.num(n), self.unit(unit), s)
-        raise AssertionError(t.data)  # pragma: no cover - grammar and builder disagree
+    def always(self, meta: Meta) -> ast.Always:
+        return ast.Always(self._sp(meta))
 
-    def valid(self, t: Tree) -> ast.ValidDecl:
-        return ast.ValidDecl(self.rule(t.children[0]), self.sp(t))
+    def too_deep(self, meta: Meta) -> ast.Always:
+        s = self._sp(meta)
+        self._error(_start(s), "G504", f"rule nested deeper than {MAX_RULE_DEPTH} levels", s,
+                    "simplify the rule: `not not R` is R, and parentheses around a comparison are not needed")
+        return ast.Always(s)
+
+    def and_(self, meta: Meta, left: ast.RuleNode, right: ast.RuleNode) -> ast.And:
+        return ast.And(left, right, _join(left.span, right.span))
+
+    def or_(self, meta: Meta, left: ast.RuleNode, right: ast.RuleNode) -> ast.Or:
+        return ast.Or(left, right, _join(left.span, right.span))
+
+    def not_(self, meta: Meta, inner: ast.RuleNode) -> ast.Not:
+        return ast.Not(inner, self._sp(meta))
+
+    def stance_ref(self, meta: Meta, group: Token | None) -> _QuantityRef:
+        return _QuantityRef("stance", self._name(group) if group is not None else None)
+
+    def margin_ref(self, meta: Meta) -> _QuantityRef:
+        return _QuantityRef("margin", None)
+
+    def comparison(self, meta: Meta, ref: _QuantityRef, op: Token, n: _Literal, unit: ast.Unit | None) -> ast.Compare:
+        return ast.Compare(ref.quantity, ref.group, str(op), self._num(n), unit, self._sp(meta))
+
+    def valid_decl(self, meta: Meta, rule: ast.RuleNode) -> ast.ValidDecl:
+        return ast.ValidDecl(rule, self._sp(meta))
 
     # ---------------------------------------------------------- shapes
-    def shape(self, t: Tree) -> ast.ShapeExpr:
-        s = self.sp(t)
-        if t.data == "shape_ref":
-            return ast.ShapeRef(self.name(t.children[0]), s)
-        if t.data == "buehler":
-            args = []
-            for a in t.children:
-                if a is None:
-                    continue
-                nm, n, unit = a.children
-                args.append(ast.ShapeArg(self.name(nm), self.num(n), self.unit(unit), self.sp(a)))
-            return ast.Buehler(tuple(args), s)
-        if t.data == "keyframes":
-            interp, *keys = t.children
-            out = []
-            for k in keys:
-                at, angle, unit = k.children
-                part = "stance" if k.data == "stance_key" else "flight"
-                out.append(ast.Keyframe(part, self.num(at), self.num(angle), self.unit(unit), self.sp(k)))
-            return ast.Keyframes(str(interp), tuple(out), s)
-        raise AssertionError(t.data)  # pragma: no cover
+    def shape_ref(self, meta: Meta, name: Token) -> ast.ShapeRef:
+        return ast.ShapeRef(self._name(name), self._sp(meta))
 
-    # ---------------------------------------------------------- declarations
-    def robot(self, t: Tree) -> ast.RobotDecl:
-        name, *items = t.children
-        out = []
-        for it in items:
-            s = self.sp(it)
-            k = it.data
-            if k == "leg_decl":
-                lid, label, at = it.children
-                out.append(ast.LegDecl(self.decl_name(lid.children[0]), _unquote(label) if label is not None else None,
-                                       self.point(at) if at is not None else None, s))
-            elif k == "joint_decl":
-                jname, kind, speed = it.children
-                lo = hi = None
-                if kind.data == "limited":
-                    lo_n, lo_u, hi_n, hi_u, both_u = kind.children
-                    lo_unit = self.unit(lo_u) or self.unit(both_u)
-                    hi_unit = self.unit(hi_u) or self.unit(both_u)
-                    lo = ast.Values((self.num(lo_n),), lo_unit, self.sp(lo_n))
-                    hi = ast.Values((self.num(hi_n),), hi_unit, self.sp(hi_n))
-                out.append(ast.JointDecl(self.decl_name(jname), kind.data, lo, hi,
-                                         self.quantity(speed) if speed is not None else None, s))
-            elif k == "com_decl":
-                out.append(ast.ComDecl(self.point(it.children[0]), s))
-            elif k == "group_decl":
-                gname, *legs = it.children
-                out.append(ast.GroupDecl(self.decl_name(gname), tuple(self.leg_id(x) for x in legs), s))
-            elif k == "valid_decl":
-                out.append(self.valid(it))
-            elif k == "pause_decl":
-                out.append(ast.PauseDecl(str(it.children[0]) == "allowed", s))
-        return ast.RobotDecl(self.decl_name(name), tuple(out), self.sp(t), self.file)
+    def shape_arg(self, meta: Meta, name: Token, n: _Literal, unit: ast.Unit | None) -> ast.ShapeArg:
+        return ast.ShapeArg(self._name(name), self._num(n), unit, self._sp(meta))
 
-    def gait_setting(self, it: Tree, leg: ast.Name | None, span: Span) -> ast.GaitSetting:
-        key = it.data.removesuffix("_item")
-        if key == "shape":
-            joint, expr = it.children
-            return ast.GaitSetting("shape", self.shape(expr), leg, self.name(joint), span)
-        child = it.children[0]
-        val = self.values(child) if child.data == "values" else self.quantity(child)
-        return ast.GaitSetting(key, val, leg, None, span)
+    def buehler(self, meta: Meta, *args: ast.ShapeArg | None) -> ast.Buehler:
+        return ast.Buehler(tuple(a for a in args if a is not None), self._sp(meta))
 
-    def gait(self, t: Tree) -> ast.GaitDecl:
-        name, robot, *items = t.children
-        settings, rules = [], []
-        for it in items:
-            if it.data == "valid_decl":
-                rules.append(self.valid(it))
-            elif it.data == "leg_item":
-                lid, setting = it.children
-                settings.append(self.gait_setting(setting, self.leg_id(lid), self.sp(it)))
-            else:
-                settings.append(self.gait_setting(it, None, self.sp(it)))
-        return ast.GaitDecl(self.decl_name(name), self.name(robot), tuple(settings), tuple(rules),
-                            self.sp(t), self.file)
+    def stance_key(self, meta: Meta, at: _Literal, angle: _Literal, unit: ast.Unit | None) -> ast.Keyframe:
+        return ast.Keyframe("stance", self._num(at), self._num(angle), unit, self._sp(meta))
 
-    def transition(self, t: Tree) -> ast.TransitionDecl:
-        name, robot, *items = t.children
-        src, dst, tper, switches, end, rules = [], [], [], [], [], []
-        for it in items:
-            s = self.sp(it)
-            k = it.data
-            if k == "from_item":
-                src.append((self.name(it.children[0]), self.num(it.children[1], tick=True), s))
-            elif k == "to_item":
-                dst.append((self.name(it.children[0]), self.num(it.children[1], tick=True), s))
-            elif k == "target_period_item":
-                tper.append((self.quantity(it.children[0]), s))
-            elif k == "end_item":
-                end.append((self.quantity(it.children[0], tick=True), s))
-            elif k == "valid_decl":
-                rules.append(self.valid(it))
-            elif k == "switch_item":
-                lid, kind, a, au, b, bu = it.children
-                switches.append(ast.Switch(self.leg_id(lid), kind.data[:-len("_kind")],
-                                           self.num(a, tick=True), self.unit(au), self.num(b, tick=True),
-                                           self.unit(bu), s))
-        return ast.TransitionDecl(self.decl_name(name), self.name(robot), tuple(src), tuple(dst), tuple(tper),
-                                  tuple(switches), tuple(end), tuple(rules), self.sp(t), self.file)
+    def flight_key(self, meta: Meta, at: _Literal, angle: _Literal, unit: ast.Unit | None) -> ast.Keyframe:
+        return ast.Keyframe("flight", self._num(at), self._num(angle), unit, self._sp(meta))
 
-    def module(self, tree: Tree) -> ast.Module:
-        imports, decls = [], []
-        for it in tree.children:
-            k = it.data
-            if k == "import_decl":
-                imports.append(ast.Import(_unquote(it.children[0]), self.sp(it.children[0])))
-            elif k == "robot_decl":
-                decls.append(self.robot(it))
-            elif k == "gait_decl":
-                decls.append(self.gait(it))
-            elif k == "shape_decl":
-                nm, expr = it.children
-                decls.append(ast.ShapeDecl(self.decl_name(nm), self.shape(expr), self.sp(it), self.file))
-            elif k == "transition_decl":
-                decls.append(self.transition(it))
-        return ast.Module(self.file, tuple(imports), tuple(decls))
+    def keyframes(self, meta: Meta, interp: Token, *keys: ast.Keyframe) -> ast.Keyframes:
+        return ast.Keyframes(str(interp), keys, self._sp(meta))  # type: ignore[arg-type]
+
+    # ---------------------------------------------------------- robot
+    def leg_decl(self, meta: Meta, leg: ast.Name, label: Token | None, at: ast.Point | None) -> ast.LegDecl:
+        return ast.LegDecl(self._declared(leg), _unquote(label) if label is not None else None, at, self._sp(meta))
+
+    def rotary(self, meta: Meta) -> _JointKind:
+        return _JointKind("rotary", None, None)
+
+    def limited(self, meta: Meta, lo: _Literal, lo_unit: ast.Unit | None, hi: _Literal, hi_unit: ast.Unit | None,
+                both_unit: ast.Unit | None) -> _JointKind:
+        return _JointKind("limited", ast.Values((self._num(lo),), lo_unit or both_unit, lo.span),
+                          ast.Values((self._num(hi),), hi_unit or both_unit, hi.span))
+
+    def joint_decl(self, meta: Meta, name: Token, kind: _JointKind, speed: _Quantity | None) -> ast.JointDecl:
+        n = self._name(name)
+        return ast.JointDecl(self._declared(n, _end(kind.hi.span) if kind.hi is not None else None), kind.kind,
+                             kind.lo, kind.hi, self._quantity_values(speed) if speed is not None else None,
+                             self._sp(meta))
+
+    def com_decl(self, meta: Meta, at: ast.Point) -> ast.ComDecl:
+        return ast.ComDecl(at, self._sp(meta))
+
+    def group_decl(self, meta: Meta, name: Token, *legs: ast.Name) -> ast.GroupDecl:
+        return ast.GroupDecl(self._declared(self._name(name)), legs, self._sp(meta))
+
+    def pause_decl(self, meta: Meta, mode: Token) -> ast.PauseDecl:
+        return ast.PauseDecl(str(mode) == "allowed", self._sp(meta))
+
+    def robot_decl(self, meta: Meta, name: Token, *items: ast.RobotItem) -> ast.RobotDecl:
+        s = self._sp(meta)
+        return ast.RobotDecl(self._declared(self._name(name), _end(s)), items, s, self.file)
+
+    # ---------------------------------------------------------- gait
+    def _setting(self, meta: Meta, key: ast.SettingKey, value: ast.Values) -> ast.GaitSetting:
+        return ast.GaitSetting(key, value, None, None, self._sp(meta))
+
+    def period_item(self, meta: Meta, q: _Quantity) -> ast.GaitSetting:
+        return self._setting(meta, "period", self._quantity_values(q))
+
+    def frequency_item(self, meta: Meta, q: _Quantity) -> ast.GaitSetting:
+        return self._setting(meta, "frequency", self._quantity_values(q))
+
+    def stride_item(self, meta: Meta, v: ast.Values) -> ast.GaitSetting:
+        return self._setting(meta, "stride", v)
+
+    def offset_item(self, meta: Meta, v: ast.Values) -> ast.GaitSetting:
+        return self._setting(meta, "offset", v)
+
+    def duty_item(self, meta: Meta, v: ast.Values) -> ast.GaitSetting:
+        return self._setting(meta, "duty", v)
+
+    def shape_item(self, meta: Meta, joint: Token, shape: ast.ShapeExpr) -> ast.GaitSetting:
+        return ast.GaitSetting("shape", shape, None, self._name(joint), self._sp(meta))
+
+    def leg_item(self, meta: Meta, leg: ast.Name, setting: ast.GaitSetting) -> ast.GaitSetting:
+        """`leg ID …`: the setting, for that leg, spanning the whole line."""
+        return replace(setting, leg=leg, span=self._sp(meta))
+
+    def gait_decl(self, meta: Meta, name: Token, robot: Token,
+                  *items: ast.GaitSetting | ast.ValidDecl) -> ast.GaitDecl:
+        s = self._sp(meta)
+        settings = tuple(i for i in items if isinstance(i, ast.GaitSetting))
+        rules = tuple(i for i in items if isinstance(i, ast.ValidDecl))
+        return ast.GaitDecl(self._declared(self._name(name), _end(s)), self._name(robot), settings, rules, s, self.file)
+
+    def shape_decl(self, meta: Meta, name: Token, shape: ast.ShapeExpr) -> ast.ShapeDecl:
+        return ast.ShapeDecl(self._declared(self._name(name)), shape, self._sp(meta), self.file)
+
+    # ---------------------------------------------------------- transition
+    def from_item(self, meta: Meta, gait: Token, phase: _Literal) -> _TransitionLine:
+        return _TransitionLine("source", ast.GaitAt(self._name(gait), self._num(phase, tick=True), self._sp(meta)))
+
+    def to_item(self, meta: Meta, gait: Token, phase: _Literal) -> _TransitionLine:
+        return _TransitionLine("target", ast.GaitAt(self._name(gait), self._num(phase, tick=True), self._sp(meta)))
+
+    def target_period_item(self, meta: Meta, q: _Quantity) -> _TransitionLine:
+        return _TransitionLine("target_period", ast.ValuesAt(self._quantity_values(q), self._sp(meta)))
+
+    def end_item(self, meta: Meta, q: _Quantity) -> _TransitionLine:
+        return _TransitionLine("end", ast.ValuesAt(self._quantity_values(q, tick=True), self._sp(meta)))
+
+    def flight_kind(self, meta: Meta) -> ast.SwitchKind:
+        return "flight"
+
+    def pause_kind(self, meta: Meta) -> ast.SwitchKind:
+        return "pause"
+
+    def lift_kind(self, meta: Meta) -> ast.SwitchKind:
+        return "lift"
+
+    def switch_item(self, meta: Meta, leg: ast.Name, kind: ast.SwitchKind, start: _Literal,
+                    start_unit: ast.Unit | None, end: _Literal, end_unit: ast.Unit | None) -> ast.Switch:
+        return ast.Switch(leg, kind, self._num(start, tick=True), start_unit, self._num(end, tick=True), end_unit,
+                          self._sp(meta))
+
+    def transition_decl(self, meta: Meta, name: Token, robot: Token,
+                        *items: _TransitionLine | ast.Switch | ast.ValidDecl) -> ast.TransitionDecl:
+        s = self._sp(meta)
+        lines: dict[str, list] = {"source": [], "target": [], "target_period": [], "end": []}
+        for i in items:
+            if isinstance(i, _TransitionLine):
+                lines[i.field].append(i.value)
+        return ast.TransitionDecl(
+            self._declared(self._name(name), _end(s)), self._name(robot),
+            tuple(lines["source"]), tuple(lines["target"]), tuple(lines["target_period"]),
+            tuple(i for i in items if isinstance(i, ast.Switch)), tuple(lines["end"]),
+            tuple(i for i in items if isinstance(i, ast.ValidDecl)), s, self.file)
+
+    # ---------------------------------------------------------- file
+    def import_decl(self, meta: Meta, path: Token) -> ast.Import:
+        return ast.Import(_unquote(path), self._sp(path))
+
+    def start(self, meta: Meta, *items: ast.Import | ast.Decl) -> ast.Module:
+        return ast.Module(self.file, tuple(i for i in items if isinstance(i, ast.Import)),
+                          tuple(i for i in items if not isinstance(i, ast.Import)))
+
+
+def _limit_rule_depth(tree: Tree) -> None:
+    """Replace each rule node nested deeper than MAX_RULE_DEPTH by a `too_deep` leaf (G504),
+    so that nothing below it is read. A chain `a and b and c …` is one level however long:
+    LALR builds it left-nested, and its left spine is walked here without counting."""
+    todo: list[tuple[Tree, int, int]] = []  # (parent, index of the child, depth of the child)
+    for decl in tree.children:
+        for i, item in enumerate(decl.children):
+            if isinstance(item, Tree) and item.data == "valid_decl":
+                todo.append((item, 0, 0))
+    while todo:
+        parent, i, depth = todo.pop()
+        node = parent.children[i]
+        if depth > MAX_RULE_DEPTH:
+            parent.children[i] = Tree("too_deep", [], node.meta)
+        elif node.data == "not_":
+            todo.append((node, 0, depth + 1))
+        elif node.data in ("and_", "or_"):
+            link = node
+            while True:
+                todo.append((link, 1, depth + 1))
+                left = link.children[0]
+                if not (isinstance(left, Tree) and left.data == node.data):
+                    todo.append((link, 0, depth + 1))
+                    break
+                link = left
 
 
 def _whole(tok) -> bool:
@@ -387,10 +511,12 @@ def parse_text(text: str, file: str = "<string>") -> ast.Module:
         raise GaitError([_syntax_diagnostic(e, text, file)]) from None
     except _GluedKeyword as e:
         raise GaitError([_glued_diagnostic(e.keyword.start_pos, str(e.keyword), text, file)]) from None
-    b = _Builder(file)
-    module = b.module(tree)
-    if b.errors:
-        raise GaitError(b.errors)
+    _limit_rule_depth(tree)
+    to_ast = _ToAst(file)
+    module = to_ast.transform(tree)
+    errors = to_ast.diagnostics()
+    if errors:
+        raise GaitError(errors)
     return module
 
 
@@ -410,8 +536,8 @@ def _glued_diagnostic(pos: int, keyword: str, text: str, file: str) -> Diagnosti
     rest = word[len(keyword):]
     import difflib
 
-    close = difflib.get_close_matches(word, sorted(KEYWORDS), n=1)
-    if rest[:1].isdigit() or rest in KEYWORDS:
+    close = difflib.get_close_matches(word, sorted(keywords()), n=1)
+    if rest[:1].isdigit() or rest in keywords():
         hint = f"write a space between `{keyword}` and `{rest}`"
     elif close:
         hint = f"did you mean `{close[0]}`?"
@@ -428,7 +554,7 @@ def _glued_before(pos: int, text: str, file: str) -> Diagnostic | None:
     if start == pos or text[start].isdigit() or not _WORD.match(text, pos):
         return None
     for k in range(pos, start, -1):
-        if text[start:k] in KEYWORDS:
+        if text[start:k] in keywords():
             return _glued_diagnostic(start, text[start:k], text, file)
     return None
 
@@ -465,7 +591,7 @@ def _hint(expected: set[str], got: str | None) -> str | None:
         return "numbers are finite decimals (0.63, -0.15, 1e-3) or fractions (2/3)"
     if "UNIT" in expected and got is not None and re.fullmatch(r"[A-Za-z/]+", got):
         return "units are: " + ", ".join(UNITS)
-    if got is not None and got in KEYWORDS and ("NAME" in expected or "LEG_INT" in expected):
+    if got is not None and got in keywords() and ("NAME" in expected or "LEG_INT" in expected):
         return f"`{got}` is a keyword and cannot be used as a name"
     if expected and expected <= {"NUM", "SLASH", "MINUS"} and "NUM" in expected:
         return "a number goes here: 0.63, -0.15, 1e-3 or a fraction 2/3"
@@ -563,7 +689,7 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
             return glued
     if got.lower() in ("nan", "inf", "infinity") and "NUM" in expected:
         return diag("G105", f"`{got}` is not a number gaitc accepts", span, _hint(expected, got))
-    if got in KEYWORDS and ("NAME" in expected or "LEG_INT" in expected):
+    if got in keywords() and ("NAME" in expected or "LEG_INT" in expected):
         return diag("G211", f"`{got}` is a keyword and cannot be used as a name", span,
                     "choose another name, e.g. `" + got + "_1`")
     if tok.start_pos is not None and (got in ("(", "{") or tok.type == "INTERP"):
@@ -580,7 +706,7 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
 
         words = sorted(w.strip("`") for w in exp if w.startswith("`") and w.strip("`").isalpha())
         close = difflib.get_close_matches(got, words, n=1, cutoff=0.6)
-        split = [w for w in words if got.startswith(w) and got[len(w):] in KEYWORDS]
+        split = [w for w in words if got.startswith(w) and got[len(w):] in keywords()]
         suggestion = None
         if split:
             suggestion = f"write a space: `{split[0]} {got[len(split[0]):]}`"
