@@ -2,7 +2,8 @@
 
 The Lark LALR parser keeps positions (`propagate_positions=True`) and is cached on disk
 (`cache=True`) so start-up stays light. A syntax error becomes one located diagnostic with
-a stable code, the expected tokens in words, and a hint for the common cases.
+a stable code, the expected tokens in words, and a hint for the common cases. A parsed
+tree becomes `ast` nodes through `_ToAst`, a lark Transformer with one callback per rule.
 """
 
 from __future__ import annotations
@@ -88,6 +89,7 @@ def parser() -> Lark:
         postlex=_KeywordBoundary(),
         cache=True,
     )
+
 
 # an alternation of plain strings, which lark compiles to one pattern: `"linear" | "cubic"`
 _ALTERNATION = re.compile(r"\(\?:([^()\\]*)\)")
