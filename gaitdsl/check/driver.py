@@ -1,0 +1,62 @@
+"""The checker's driver: every declaration of a run, robots first, then shapes, gaits and
+transitions (each in file order), so that a reference finds what it names already checked."""
+
+from __future__ import annotations
+
+from .. import ast
+from .. import rules as R
+from ..loader import Program
+from .context import Checked, Context
+from .gait import gait
+from .names import declare_all
+from .robot import robot
+from .rules import RuleScope, rule
+from .shapes import shape
+from .transition import transition
+
+KIND_ORDER = {"robot": 0, "shape": 1, "gait": 2, "transition": 3}
+
+
+class Builder:
+    """One run of the checker over `program`; its diagnostics go to the program's collector."""
+
+    def __init__(self, program: Program):
+        self.ctx = Context(program)
+        self.col = self.ctx.col
+
+    def rule(self, node: ast.RuleNode, groups: dict[str, int], missing_at: list[str], n_legs: int) -> R.Rule | None:
+        """A rule read against a robot's `groups` and the legs with no position (`n_legs`
+        is the number of legs), as after `valid when`; None after an error."""
+        return rule(self.col, node, RuleScope(groups, missing_at))
+
+    def run(self) -> Checked:
+        """Check every declaration; the model of what checked."""
+        ctx = self.ctx
+        declare_all(ctx)
+        file_rank = {k: i for i, k in enumerate(ctx.program.order())}
+        names = sorted(ctx.decl_nodes, key=lambda nm: (KIND_ORDER[ctx.declared[nm].kind],
+                                                       file_rank[ctx.declared[nm].file]))
+        for name in names:
+            self._check(name, ctx.decl_nodes[name])
+        return ctx.out
+
+    def _check(self, name: str, d: ast.Decl) -> None:
+        ctx, out = self.ctx, self.ctx.out
+        match d:
+            case ast.RobotDecl():
+                m, target = robot(ctx, d), out.robots
+            case ast.ShapeDecl():
+                m, target = shape(ctx, d.shape, ctx.declared[name].file, (name,)), out.shapes
+            case ast.GaitDecl():
+                m, target = gait(ctx, d), out.gaits
+            case ast.TransitionDecl():
+                m, target = transition(ctx, d), out.transitions
+        if m is None:
+            out.failed.add(name)
+        else:
+            target[name] = m
+
+
+def build(program: Program) -> Checked:
+    """Resolve names, units and vectors of every loaded file into model objects."""
+    return Builder(program).run()

@@ -1,0 +1,218 @@
+"""Gaits: a `gait` block → a model `Gait`: period, per-leg offset/duty/stride vectors with
+`leg ID …` overrides, a shape for every joint of every leg, and the rule."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .. import ast
+from .. import rules as R
+from ..errors import Collector, Span
+from ..model import Gait, Robot, Shape
+from .context import Context
+from .names import did_you_mean, robot_ref
+from .rules import override
+from .shapes import keyframes_in_range, shape, shape_hint
+from .units import convert, one
+
+VECTORS = ("offset", "duty", "stride")
+UNIT_KIND = {"offset": None, "duty": None, "stride": "length"}
+
+
+@dataclass(frozen=True)
+class _Slot:
+    """What a setting sets: two settings of one slot conflict (G306)."""
+
+    setting: str  # period (also for `frequency`), offset, duty, stride, shape
+    leg: str | None
+    joint: str | None
+
+
+@dataclass(frozen=True)
+class _First:
+    """Where a slot was first set, and with which key (`period` or `frequency`)."""
+
+    span: Span
+    key: str
+
+
+@dataclass
+class _Parts:
+    """A gait block's settings as they are read."""
+
+    robot: Robot
+    period: object = None
+    seen: dict[_Slot, _First] = field(default_factory=dict)
+    vectors: dict[str, list | None] = field(default_factory=lambda: dict.fromkeys(VECTORS))
+    per_leg: dict[str, dict[int, object]] = field(default_factory=lambda: {k: {} for k in VECTORS})
+    shapes: dict[str, Shape | None] = field(default_factory=dict)  # joint -> shape for all legs
+    leg_shapes: dict[tuple[int, str], Shape | None] = field(default_factory=dict)  # (leg, joint) -> shape
+    ids: list[str] = field(init=False)
+    joint_names: list[str] = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.ids = self.robot.leg_ids
+        self.joint_names = [j.name for j in self.robot.joints]
+
+    def set_anywhere(self, setting: str) -> bool:
+        return any(slot.setting == setting for slot in self.seen)
+
+    def set_for_all_legs(self, setting: str) -> bool:
+        return any(slot.setting == setting for slot in self.seen if slot.leg is None)
+
+
+def gait(ctx: Context, d: ast.GaitDecl) -> Gait | None:
+    """The gait `d` declares; None after an error in it (or in its robot)."""
+    col, n0 = ctx.col, len(ctx.col.errors)
+    key = ctx.out.origin[d.name.text]
+    robot = robot_ref(ctx, d.robot, key)
+    if robot is None:
+        return None
+    parts = _Parts(robot)
+    for s in d.settings:
+        _setting(ctx, parts, s, key)
+    if parts.period is None and not parts.set_anywhere("period"):
+        col.add("G307", f"gait {d.name.text!r} has no period", d.name.span, "add `period 0.5 s` or `frequency 2 Hz`")
+    final = {k: _final_vector(col, d.name, parts, k) for k in VECTORS}
+    shape_table = _shape_table(col, d.name, parts, final["duty"])
+    if final["duty"] is not None:
+        keyframes_in_range(ctx, d.name.text, robot, shape_table, final["duty"])
+    if len(d.rules) > 1:
+        col.add("G306", "`valid when` is set twice", d.rules[1].span, "combine the rules with `and`")
+    rule, rule_span = override(col, d.rules, robot)
+    if len(col.errors) > n0:
+        return None
+    return Gait(name=d.name.text, source=ctx.display(key), span=d.name.span, robot=robot,
+                period=parts.period, offsets=tuple(o % 1 for o in final["offset"]), duties=tuple(final["duty"]),
+                strides=tuple(final["stride"]) if final["stride"] else None,
+                shapes=tuple(tuple(r) for r in shape_table), rule=rule, rule_span=rule_span,
+                dynamic=isinstance(rule, R.Always))
+
+
+def _setting(ctx: Context, parts: _Parts, s: ast.GaitSetting, key: str) -> None:
+    """Read one line of the gait block into `parts`."""
+    col = ctx.col
+    if _duplicate(col, parts, s):
+        return
+    leg_index = None
+    if s.leg is not None:
+        if s.leg.text not in parts.ids:
+            col.add("G205", f"robot {parts.robot.name!r} has no leg {s.leg.text!r}", s.leg.span,
+                    did_you_mean(s.leg.text, parts.ids, "legs: "))
+            return
+        leg_index = parts.ids.index(s.leg.text)
+    match s.key:
+        case "period" | "frequency":
+            _period(col, parts, s)
+        case "offset" | "duty" | "stride":
+            _vector(col, parts, s, leg_index)
+        case "shape":
+            _shape(ctx, parts, s, leg_index, key)
+
+
+def _duplicate(col: Collector, parts: _Parts, s: ast.GaitSetting) -> bool:
+    """G306 when `s` sets what an earlier line set; else remember that it is set."""
+    slot = _Slot("period" if s.key in ("period", "frequency") else s.key,
+                 s.leg.text if s.leg else None, s.joint.text if s.joint else None)
+    first = parts.seen.get(slot)
+    if first is None:
+        parts.seen[slot] = _First(s.span, s.key)
+        return False
+    for_leg = f" for leg {s.leg.text}" if s.leg else ""
+    if first.key != s.key:  # period and frequency
+        col.add("G306", f"`{s.key}` and `{first.key}` set the same thing (`{first.key}` is at line "
+                f"{first.span.line})" + for_leg, s.span, "give either the period or the frequency, not both")
+    else:
+        what = s.key if s.joint is None else f"shape {s.joint.text}"
+        col.add("G306", f"{what} is set twice" + for_leg + f" (first at line {first.span.line})", s.span,
+                "remove one of the two lines")
+    return True
+
+
+def _period(col: Collector, parts: _Parts, s: ast.GaitSetting) -> None:
+    v = one(col, s.value, "time" if s.key == "period" else "frequency", s.key)
+    if v is None:
+        return
+    if v <= 0:
+        col.add("G313", f"{s.key} must be positive", s.value.span, "write e.g. `period 0.5 s` or `frequency 2 Hz`")
+        return
+    parts.period = v if s.key == "period" else 1 / v
+
+
+def _vector(col: Collector, parts: _Parts, s: ast.GaitSetting, leg_index: int | None) -> None:
+    """An offset, duty or stride line: one value per leg, one for all, or (`leg ID …`) one leg's."""
+    vals = convert(col, s.value, UNIT_KIND[s.key], s.key)
+    if vals is None:
+        return
+    if s.key == "duty" and _duty_out_of_range(col, s.value, vals):
+        return
+    n = len(parts.ids)
+    if leg_index is not None:
+        if len(vals) != 1:
+            col.add("G301", f"leg {s.leg.text} {s.key} takes one value, got {len(vals)}", s.value.span,
+                    f"`leg ID {s.key} X` sets one leg; give all legs at once with `{s.key} X1 X2 …`")
+            return
+        parts.per_leg[s.key][leg_index] = vals[0]
+    elif len(vals) not in (1, n):
+        col.add("G301", f"{s.key} has {len(vals)} values but robot {parts.robot.name!r} has {n} legs",
+                s.value.span, f"give one value for all legs or one per leg ({', '.join(parts.ids)})")
+    else:
+        parts.vectors[s.key] = vals * n if len(vals) == 1 else vals
+
+
+def _duty_out_of_range(col: Collector, value: ast.Values, vals: list) -> bool:
+    """G305 for every duty factor outside [0, 1]; whether there was one."""
+    bad = [num for num, x in zip(value.nums, vals) if not 0 <= x <= 1]
+    for num in bad:
+        col.add("G305", f"duty factor {num.text} is outside [0, 1]", num.span,
+                "δ is the fraction of the cycle the leg spends in stance")
+    return bool(bad)
+
+
+def _shape(ctx: Context, parts: _Parts, s: ast.GaitSetting, leg_index: int | None, key: str) -> None:
+    if s.joint.text not in parts.joint_names:
+        ctx.col.add("G209", f"robot {parts.robot.name!r} has no joint {s.joint.text!r}", s.joint.span,
+                    did_you_mean(s.joint.text, parts.joint_names, "joints: ")
+                    or "declare it in the robot: `joint NAME rotary`")
+        return
+    sh = shape(ctx, s.value, key)
+    if leg_index is None:
+        parts.shapes[s.joint.text] = sh
+    else:
+        parts.leg_shapes[(leg_index, s.joint.text)] = sh
+
+
+def _final_vector(col: Collector, name: ast.Name, parts: _Parts, k: str) -> list | None:
+    """Vector `k` with the per-leg overrides applied; None (G307 unless a stride is given
+    for no leg at all) when a leg has no value."""
+    base = parts.vectors[k]
+    vals = [parts.per_leg[k].get(i, base[i] if base else None) for i in range(len(parts.ids))]
+    missing = [parts.ids[i] for i, v in enumerate(vals) if v is None]
+    if missing and k != "stride" and not parts.set_for_all_legs(k):
+        col.add("G307", f"gait {name.text!r} sets no {k} for leg(s) {', '.join(missing)}", name.span,
+                f"add `{k} …` with one value for all legs or one per leg")
+    elif missing and k == "stride" and any(v is not None for v in vals):
+        col.add("G307", f"gait {name.text!r} sets no stride for leg(s) {', '.join(missing)}", name.span,
+                "give every leg a stride, or none")
+    return None if missing else vals
+
+
+def _shape_table(col: Collector, name: ast.Name, parts: _Parts, duties: list | None) -> list[list[Shape | None]]:
+    """The shape of every joint of every leg (legs × joints); G307 for joints some legs lack."""
+    ids, joint_names = parts.ids, parts.joint_names
+    table: list[list[Shape | None]] = []
+    unshaped: dict[str, list[str]] = {}
+    for i, leg in enumerate(ids):
+        row = []
+        for j in joint_names:
+            if (i, j) not in parts.leg_shapes and j not in parts.shapes:
+                unshaped.setdefault(j, []).append(leg)
+            row.append(parts.leg_shapes.get((i, j), parts.shapes.get(j)))
+        table.append(row)
+    for j, legs in unshaped.items():  # one diagnostic per joint, not one per leg
+        who = "any leg" if len(legs) == len(ids) else f"leg{'s' * (len(legs) > 1)} {', '.join(legs)}"
+        joint = parts.robot.joints[joint_names.index(j)]
+        leg_duties = [duties[ids.index(leg)] for leg in legs] if duties else None
+        col.add("G307", f"gait {name.text!r} gives no shape for joint {j!r} of {who}", name.span,
+                shape_hint(joint, leg_duties))
+    return table

@@ -1,0 +1,140 @@
+"""Transitions: a `transition` block → a model `Transition`: the two gaits and phases, the
+target period, the end, one switch per leg, and the rule. Whether it works in time is
+`gaitdsl.timeline`'s."""
+
+from __future__ import annotations
+
+from .. import ast
+from ..errors import Collector
+from ..model import Gait, LegSwitch, Robot, Transition
+from .context import Context
+from .names import did_you_mean, gait_ref, robot_ref
+from .rules import override
+from .units import one, one_num
+
+# The lines a transition needs once each, with the G411 hint when one is missing.
+REQUIRED = {"from": "add `from GAIT at PHASE`", "to": "add `to GAIT at PHASE`",
+            "target period": "add `target period T s` (the period the target gait runs at)",
+            "end": "add `end T s` (at or after the last switch)"}
+
+
+# The parser gives `from`/`to` lines as (gait Name, phase Num, Span) and `target period`/
+# `end` lines as (Values, Span); these are the only places that read them by position.
+def _span(item: tuple):
+    return item[-1]
+
+
+def _gait_name(item: tuple) -> ast.Name:
+    return item[0]
+
+
+def _phase(item: tuple) -> ast.Num:
+    return item[1]
+
+
+def _values(item: tuple) -> ast.Values:
+    return item[0]
+
+
+def transition(ctx: Context, d: ast.TransitionDecl) -> Transition | None:
+    """The transition `d` declares; None after an error in it (or in its robot or gaits)."""
+    col, n0 = ctx.col, len(ctx.col.errors)
+    key = ctx.out.origin[d.name.text]
+    robot = robot_ref(ctx, d.robot, key)
+    if robot is None:
+        return None
+    lines = _lines(col, d)
+    source, target = (_gait(ctx, lines[label], robot, key) for label in ("from", "to"))
+    tper = end = None
+    if lines["target period"] is not None:
+        tper = _target_period(col, _values(lines["target period"]))
+    if lines["end"] is not None:
+        end = one(col, _values(lines["end"]), "time", "end")
+    switches = _switches(col, d, robot)
+    rule, rule_span = override(col, d.rules, robot)
+    if len(col.errors) > n0 or None in (source, target, tper, end):
+        return None
+    return Transition(name=d.name.text, source=ctx.display(key), span=d.name.span, robot=robot,
+                      source_gait=source, target_gait=target,
+                      source_phase=_phase(lines["from"]).value, target_phase=_phase(lines["to"]).value,
+                      target_period=tper, switches=tuple(switches[i] for i in range(len(robot.legs))),
+                      end=end, rule=rule, rule_span=rule_span)
+
+
+def _lines(col: Collector, d: ast.TransitionDecl) -> dict[str, tuple | None]:
+    """The first of each required line (None when missing: G411); G306 for the others."""
+    lines = {}
+    for label, items in (("from", d.source), ("to", d.target), ("target period", d.target_period), ("end", d.end)):
+        if not items:
+            col.add("G411", f"transition {d.name.text!r} has no `{label}` line", d.name.span, REQUIRED[label])
+        for extra in items[1:]:
+            col.add("G306", f"`{label}` is set twice", _span(extra), "remove one of the two lines")
+        lines[label] = items[0] if items else None
+    return lines
+
+
+def _gait(ctx: Context, line: tuple | None, robot: Robot, key: str) -> Gait | None:
+    """The gait of a `from` or `to` line, which must be on the transition's robot (G408)."""
+    if line is None:
+        return None
+    name = _gait_name(line)
+    g = gait_ref(ctx, name, key)
+    if g is not None and g.robot.name != robot.name:
+        ctx.col.add("G408", f"gait {g.name!r} is on robot {g.robot.name!r}, not {robot.name!r}", name.span,
+                    "a transition joins two gaits of the same robot")
+        return None
+    return g
+
+
+def _target_period(col: Collector, v: ast.Values):
+    tper = one(col, v, "time", "target period")
+    if tper is not None and tper <= 0:
+        col.add("G313", "target period must be positive", v.span, "write e.g. `target period 0.8 s`")
+    return tper
+
+
+def _switches(col: Collector, d: ast.TransitionDecl, robot: Robot) -> dict[int, LegSwitch]:
+    """Leg index -> its switch, for the switch lines that check; G403 for legs with none."""
+    ids = robot.leg_ids
+    switches: dict[int, LegSwitch] = {}
+    for s in d.switches:
+        if s.leg.text not in ids:
+            col.add("G205", f"robot {robot.name!r} has no leg {s.leg.text!r}", s.leg.span,
+                    did_you_mean(s.leg.text, ids, "legs: "))
+            continue
+        i = ids.index(s.leg.text)
+        if i in switches:
+            col.add("G403", f"leg {s.leg.text} switches twice", s.span, "every leg switches exactly once")
+            continue
+        sw = _switch(col, s, i, robot)
+        if sw is not None:
+            switches[i] = sw
+    written = {x.leg.text for x in d.switches}
+    missing = [leg for leg in ids if leg not in written]  # legs with no switch line at all
+    if missing:
+        col.add("G403", f"leg(s) {', '.join(missing)} never switch", d.name.span,
+                "add `leg ID flight T1 -> T2` (or `pause`) for every leg")
+    return switches
+
+
+def _switch(col: Collector, s: ast.Switch, i: int, robot: Robot) -> LegSwitch | None:
+    """One leg's switch line (leg `i`); None after an error."""
+    t1 = one_num(col, s.start, s.start_unit, s.start.span, "time", "switch time")
+    t2 = one_num(col, s.end, s.end_unit, s.end.span, "time", "switch time")
+    if t1 is None or t2 is None:
+        return None
+    # a zero-length pause is an instant switch in stance (a simple transition): the
+    # foot never stops, so it is allowed on every robot
+    if s.kind == "pause" and not robot.stance_pause_allowed and t2 != t1:
+        col.add("G404", f"robot {robot.name!r} forbids stance pauses", s.span,
+                "use `flight`, or declare `stance pause allowed` in the robot")
+        return None
+    if t2 < t1:
+        col.add("G410", f"leg {s.leg.text} ends its {s.kind} at {float(t2):g} s, before it starts "
+                f"({float(t1):g} s)", s.span, "write `leg ID flight LIFTOFF -> TOUCHDOWN` with LIFTOFF ≤ TOUCHDOWN")
+        return None
+    if t1 < 0:
+        col.add("G401", f"leg {s.leg.text} switches at {float(t1):g} s, before the transition begins", s.span,
+                "switch times count from the start of the transition (t = 0)")
+        return None
+    return LegSwitch(leg=i, kind=s.kind, start=t1, end=t2, span=s.span)
