@@ -3,6 +3,8 @@ transitions (each in file order), so that a reference finds what it names alread
 
 from __future__ import annotations
 
+from typing import TypeVar
+
 from .. import ast
 from .. import rules as R
 from ..loader import Program
@@ -13,6 +15,8 @@ from .robot import robot
 from .rules import RuleScope, rule
 from .shapes import shape
 from .transition import transition
+
+T = TypeVar("T")
 
 KIND_ORDER = {"robot": 0, "shape": 1, "gait": 2, "transition": 3}
 
@@ -44,17 +48,21 @@ class Builder:
         ctx, out = self.ctx, self.ctx.out
         match d:
             case ast.RobotDecl():
-                m, target = robot(ctx, d), out.robots
+                _keep(out, name, robot(ctx, d), out.robots)
             case ast.ShapeDecl():
-                m, target = shape(ctx, d.shape, ctx.declared[name].file, (name,)), out.shapes
+                _keep(out, name, shape(ctx, d.shape, ctx.declared[name].file, (name,)), out.shapes)
             case ast.GaitDecl():
-                m, target = gait(ctx, d), out.gaits
+                _keep(out, name, gait(ctx, d), out.gaits)
             case ast.TransitionDecl():
-                m, target = transition(ctx, d), out.transitions
-        if m is None:
-            out.failed.add(name)
-        else:
-            target[name] = m
+                _keep(out, name, transition(ctx, d), out.transitions)
+
+
+def _keep(out: Checked, name: str, m: T | None, target: dict[str, T]) -> None:
+    """Record the model of declaration `name`, or that it failed."""
+    if m is None:
+        out.failed.add(name)
+    else:
+        target[name] = m
 
 
 def build(program: Program) -> Checked:

@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import cast
 
 from .. import ast
 from .. import rules as R
@@ -41,7 +43,7 @@ class _Parts:
     """A gait block's settings as they are read."""
 
     robot: Robot
-    period: object = None
+    period: Fraction | None = None
     seen: dict[_Slot, _First] = field(default_factory=dict)
     vectors: dict[str, list | None] = field(default_factory=lambda: dict.fromkeys(VECTORS))
     per_leg: dict[str, dict[int, object]] = field(default_factory=lambda: {k: {} for k in VECTORS})
@@ -101,13 +103,14 @@ def _setting(ctx: Context, parts: _Parts, s: ast.GaitSetting, key: str) -> None:
                     did_you_mean(s.leg.text, parts.ids, "legs: "))
             return
         leg_index = parts.ids.index(s.leg.text)
+    # the parser gives a value of the key's kind, and a joint exactly for `shape`
     match s.key:
         case "period" | "frequency":
-            _period(col, parts, s)
+            _period(col, parts, s.key, cast(ast.Values, s.value))
         case "offset" | "duty" | "stride":
-            _vector(col, parts, s, leg_index)
+            _vector(col, parts, s.key, cast(ast.Values, s.value), leg_index)
         case "shape":
-            _shape(ctx, parts, s, leg_index, key)
+            _shape(ctx, parts, cast(ast.Name, s.joint), cast(ast.ShapeExpr, s.value), leg_index, key)
 
 
 def _duplicate(col: Collector, parts: _Parts, s: ast.GaitSetting) -> bool:
@@ -129,35 +132,35 @@ def _duplicate(col: Collector, parts: _Parts, s: ast.GaitSetting) -> bool:
     return True
 
 
-def _period(col: Collector, parts: _Parts, s: ast.GaitSetting) -> None:
-    v = one(col, s.value, "time" if s.key == "period" else "frequency", s.key)
+def _period(col: Collector, parts: _Parts, key: str, value: ast.Values) -> None:
+    v = one(col, value, "time" if key == "period" else "frequency", key)
     if v is None:
         return
     if v <= 0:
-        col.add("G313", f"{s.key} must be positive", s.value.span, "write e.g. `period 0.5 s` or `frequency 2 Hz`")
+        col.add("G313", f"{key} must be positive", value.span, "write e.g. `period 0.5 s` or `frequency 2 Hz`")
         return
-    parts.period = v if s.key == "period" else 1 / v
+    parts.period = v if key == "period" else 1 / v
 
 
-def _vector(col: Collector, parts: _Parts, s: ast.GaitSetting, leg_index: int | None) -> None:
+def _vector(col: Collector, parts: _Parts, key: str, value: ast.Values, leg_index: int | None) -> None:
     """An offset, duty or stride line: one value per leg, one for all, or (`leg ID …`) one leg's."""
-    vals = convert(col, s.value, UNIT_KIND[s.key], s.key)
+    vals = convert(col, value, UNIT_KIND[key], key)
     if vals is None:
         return
-    if s.key == "duty" and _duty_out_of_range(col, s.value, vals):
+    if key == "duty" and _duty_out_of_range(col, value, vals):
         return
     n = len(parts.ids)
     if leg_index is not None:
         if len(vals) != 1:
-            col.add("G301", f"leg {s.leg.text} {s.key} takes one value, got {len(vals)}", s.value.span,
-                    f"`leg ID {s.key} X` sets one leg; give all legs at once with `{s.key} X1 X2 …`")
+            col.add("G301", f"leg {parts.ids[leg_index]} {key} takes one value, got {len(vals)}", value.span,
+                    f"`leg ID {key} X` sets one leg; give all legs at once with `{key} X1 X2 …`")
             return
-        parts.per_leg[s.key][leg_index] = vals[0]
+        parts.per_leg[key][leg_index] = vals[0]
     elif len(vals) not in (1, n):
-        col.add("G301", f"{s.key} has {len(vals)} values but robot {parts.robot.name!r} has {n} legs",
-                s.value.span, f"give one value for all legs or one per leg ({', '.join(parts.ids)})")
+        col.add("G301", f"{key} has {len(vals)} values but robot {parts.robot.name!r} has {n} legs",
+                value.span, f"give one value for all legs or one per leg ({', '.join(parts.ids)})")
     else:
-        parts.vectors[s.key] = vals * n if len(vals) == 1 else vals
+        parts.vectors[key] = vals * n if len(vals) == 1 else vals
 
 
 def _duty_out_of_range(col: Collector, value: ast.Values, vals: list) -> bool:
@@ -169,17 +172,18 @@ def _duty_out_of_range(col: Collector, value: ast.Values, vals: list) -> bool:
     return bool(bad)
 
 
-def _shape(ctx: Context, parts: _Parts, s: ast.GaitSetting, leg_index: int | None, key: str) -> None:
-    if s.joint.text not in parts.joint_names:
-        ctx.col.add("G209", f"robot {parts.robot.name!r} has no joint {s.joint.text!r}", s.joint.span,
-                    did_you_mean(s.joint.text, parts.joint_names, "joints: ")
+def _shape(ctx: Context, parts: _Parts, joint: ast.Name, expr: ast.ShapeExpr, leg_index: int | None,
+           key: str) -> None:
+    if joint.text not in parts.joint_names:
+        ctx.col.add("G209", f"robot {parts.robot.name!r} has no joint {joint.text!r}", joint.span,
+                    did_you_mean(joint.text, parts.joint_names, "joints: ")
                     or "declare it in the robot: `joint NAME rotary`")
         return
-    sh = shape(ctx, s.value, key)
+    sh = shape(ctx, expr, key)
     if leg_index is None:
-        parts.shapes[s.joint.text] = sh
+        parts.shapes[joint.text] = sh
     else:
-        parts.leg_shapes[(leg_index, s.joint.text)] = sh
+        parts.leg_shapes[(leg_index, joint.text)] = sh
 
 
 def _final_vector(col: Collector, name: ast.Name, parts: _Parts, k: str) -> list | None:

@@ -39,7 +39,7 @@ def robot(ctx: Context, d: ast.RobotDecl) -> Robot | None:
     for it in d.items:
         _item(col, it, parts)
     _count_legs(col, d.name, len(parts.legs))
-    robot_rule = R.DEFAULT_RULE
+    robot_rule: R.Rule = R.DEFAULT_RULE
     if parts.valid is not None:
         robot_rule = rule(col, parts.valid.rule, RuleScope(parts.groups, parts.missing_at)) or R.DEFAULT_RULE
     if len(col.errors) > n0:

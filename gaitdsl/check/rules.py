@@ -52,14 +52,15 @@ def _chain(col: Collector, node: ast.And | ast.Or, scope: RuleScope, depth: int)
     cls = R.AllOf if isinstance(node, ast.And) else R.AnyOf
     # `a and b and c …` is one level however long (as in the parser): flatten the
     # chain iteratively so neither the depth limit nor the stack is spent on it.
-    parts, stack = [], [node]
+    parts: list[ast.RuleNode] = []
+    stack: list[ast.RuleNode] = [node]
     while stack:
         x = stack.pop()
-        if type(x) is type(node):
+        if isinstance(x, (ast.And, ast.Or)) and type(x) is type(node):
             stack.extend((x.right, x.left))
         else:
             parts.append(x)
-    items = []
+    items: list[R.Rule] = []
     ok = True
     for part in parts:
         r = rule(col, part, scope, depth + 1)

@@ -13,7 +13,8 @@ TIME = {"s": Fraction(1), "ms": Fraction(1, 1000)}
 FREQUENCY = {"Hz": Fraction(1)}
 ANGLE = {"rad": 1.0, "deg": math.pi / 180}
 SPEED = {"rad/s": 1.0, "deg/s": math.pi / 180}
-KINDS = {"length": LENGTH, "time": TIME, "frequency": FREQUENCY, "angle": ANGLE, "speed": SPEED}
+KINDS: dict[str, dict[str, Fraction] | dict[str, float]] = {
+    "length": LENGTH, "time": TIME, "frequency": FREQUENCY, "angle": ANGLE, "speed": SPEED}
 EXAMPLE_UNIT = {"length": "m", "time": "s", "frequency": "Hz", "angle": "deg or rad", "speed": "rad/s"}
 
 
