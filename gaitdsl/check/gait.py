@@ -57,9 +57,11 @@ class _Parts:
         self.joint_names = [j.name for j in self.robot.joints]
 
     def set_anywhere(self, setting: str) -> bool:
+        """Whether a line set `setting` (even one that did not check)."""
         return any(slot.setting == setting for slot in self.seen)
 
     def set_for_all_legs(self, setting: str) -> bool:
+        """Whether a line set `setting` for all legs at once (even one that did not check)."""
         return any(slot.setting == setting for slot in self.seen if slot.leg is None)
 
 

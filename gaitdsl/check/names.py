@@ -50,7 +50,7 @@ def _known(ctx: Context, kind: str, key: str) -> list[str]:
     return sorted(n for n, x in ctx.declared.items() if x.kind == kind and x.file in visible)
 
 
-def lookup(ctx: Context, ref: ast.Name, kind: str, key: str, code: str):
+def lookup(ctx: Context, ref: ast.Name, kind: str, key: str, code: str) -> ast.Decl | None:
     """Resolve `ref` to a declaration node of `kind` visible from file `key`; None (after
     diagnostic `code`) when it is not one."""
     d = ctx.declared.get(ref.text)
@@ -68,6 +68,7 @@ def lookup(ctx: Context, ref: ast.Name, kind: str, key: str, code: str):
 
 
 def _unknown(ctx: Context, ref: ast.Name, kind: str, key: str, code: str) -> None:
+    """G204/G207/G208 for a name nothing declares, with where it is declared or what is known."""
     known = _known(ctx, kind, key)
     hint = declared_elsewhere(ctx, ref.text, key) if kind == "robot" else None
     ctx.col.add(code, f"unknown {kind} {ref.text!r}", ref.span,

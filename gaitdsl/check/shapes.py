@@ -37,7 +37,7 @@ def _named(ctx: Context, expr: ast.ShapeRef, key: str, seen: tuple[str, ...]) ->
     if name in ctx.out.shapes:
         return ctx.out.shapes[name]
     d = lookup(ctx, expr.name, "shape", key, "G207")
-    if d is None:
+    if not isinstance(d, ast.ShapeDecl):  # None after a diagnostic; a found one is a shape
         return None
     return shape(ctx, d.shape, ctx.out.origin[name], seen + (name,))
 
