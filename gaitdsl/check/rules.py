@@ -9,10 +9,9 @@ from .. import ast
 from .. import rules as R
 from ..errors import Collector
 from ..model import Robot
+from ..parse import MAX_RULE_DEPTH
 from .names import did_you_mean
 from .units import convert
-
-MAX_RULE_DEPTH = 64
 
 
 @dataclass(frozen=True)
@@ -31,7 +30,8 @@ class RuleScope:
 def rule(col: Collector, node: ast.RuleNode, scope: RuleScope, depth: int = 0) -> R.Rule | None:
     """The rule `node` means; None after an error."""
     if depth > MAX_RULE_DEPTH:
-        col.add("G504", f"rule nested deeper than {MAX_RULE_DEPTH}", node.span)
+        # (the parser cuts deeper rules first; this guards trees built without it)
+        col.add("G504", f"rule nested deeper than {MAX_RULE_DEPTH} levels", node.span)
         return None
     match node:
         case ast.Always():

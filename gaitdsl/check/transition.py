@@ -4,6 +4,8 @@ target period, the end, one switch per leg, and the rule. Whether it works in ti
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from .. import ast
 from ..errors import Collector
 from ..model import Gait, LegSwitch, Robot, Transition
@@ -20,22 +22,6 @@ REQUIRED = {"from": "add `from GAIT at PHASE`", "to": "add `to GAIT at PHASE`",
 
 # The parser gives `from`/`to` lines as (gait Name, phase Num, Span) and `target period`/
 # `end` lines as (Values, Span); these are the only places that read them by position.
-def _span(item: tuple):
-    return item[-1]
-
-
-def _gait_name(item: tuple) -> ast.Name:
-    return item[0]
-
-
-def _phase(item: tuple) -> ast.Num:
-    return item[1]
-
-
-def _values(item: tuple) -> ast.Values:
-    return item[0]
-
-
 def transition(ctx: Context, d: ast.TransitionDecl) -> Transition | None:
     """The transition `d` declares; None after an error in it (or in its robot or gaits)."""
     col, n0 = ctx.col, len(ctx.col.errors)
@@ -44,40 +30,49 @@ def transition(ctx: Context, d: ast.TransitionDecl) -> Transition | None:
     if robot is None:
         return None
     lines = _lines(col, d)
-    source, target = (_gait(ctx, lines[label], robot, key) for label in ("from", "to"))
+    source, target = (_gait(ctx, line, robot, key) for line in (lines.source, lines.target))
     tper = end = None
-    if lines["target period"] is not None:
-        tper = _target_period(col, _values(lines["target period"]))
-    if lines["end"] is not None:
-        end = one(col, _values(lines["end"]), "time", "end")
+    if lines.target_period is not None:
+        tper = _target_period(col, lines.target_period.value)
+    if lines.end is not None:
+        end = one(col, lines.end.value, "time", "end")
     switches = _switches(col, d, robot)
     rule, rule_span = override(col, d.rules, robot)
     if len(col.errors) > n0 or None in (source, target, tper, end):
         return None
+    assert lines.source is not None and lines.target is not None  # (their gaits were found)
     return Transition(name=d.name.text, source=ctx.display(key), span=d.name.span, robot=robot,
                       source_gait=source, target_gait=target,
-                      source_phase=_phase(lines["from"]).value, target_phase=_phase(lines["to"]).value,
+                      source_phase=lines.source.phase.value, target_phase=lines.target.phase.value,
                       target_period=tper, switches=tuple(switches[i] for i in range(len(robot.legs))),
                       end=end, rule=rule, rule_span=rule_span)
 
 
-def _lines(col: Collector, d: ast.TransitionDecl) -> dict[str, tuple | None]:
+@dataclass(frozen=True)
+class _Lines:
+    """The first of each required line of a transition (None when missing)."""
+
+    source: ast.GaitAt | None
+    target: ast.GaitAt | None
+    target_period: ast.ValuesAt | None
+    end: ast.ValuesAt | None
+
+
+def _lines(col: Collector, d: ast.TransitionDecl) -> _Lines:
     """The first of each required line (None when missing: G411); G306 for the others."""
-    lines = {}
     for label, items in (("from", d.source), ("to", d.target), ("target period", d.target_period), ("end", d.end)):
         if not items:
             col.add("G411", f"transition {d.name.text!r} has no `{label}` line", d.name.span, REQUIRED[label])
         for extra in items[1:]:
-            col.add("G306", f"`{label}` is set twice", _span(extra), "remove one of the two lines")
-        lines[label] = items[0] if items else None
-    return lines
+            col.add("G306", f"`{label}` is set twice", extra.span, "remove one of the two lines")
+    return _Lines(*(items[0] if items else None for items in (d.source, d.target, d.target_period, d.end)))
 
 
-def _gait(ctx: Context, line: tuple | None, robot: Robot, key: str) -> Gait | None:
+def _gait(ctx: Context, line: ast.GaitAt | None, robot: Robot, key: str) -> Gait | None:
     """The gait of a `from` or `to` line, which must be on the transition's robot (G408)."""
     if line is None:
         return None
-    name = _gait_name(line)
+    name = line.gait
     g = gait_ref(ctx, name, key)
     if g is not None and g.robot.name != robot.name:
         ctx.col.add("G408", f"gait {g.name!r} is on robot {g.robot.name!r}, not {robot.name!r}", name.span,
