@@ -47,7 +47,6 @@ import gaitdsl  # noqa: E402
 from gaitdsl.api import table_of  # noqa: E402
 from gaitdsl.stance import stance_intervals, sweep  # noqa: E402
 
-
 # ----------------------------------------------------------------------------- helpers
 
 def machine() -> dict:
@@ -167,7 +166,7 @@ def bench_stance(quick: bool) -> dict:
     t_exact = best_of(exact, 1)
     t_sample = best_of(sampled, 1)
     m_exact, m_sample = exact(), sampled()
-    disagree = sum(a != b for a, b in zip(m_exact, m_sample))
+    disagree = sum(a != b for a, b in zip(m_exact, m_sample, strict=True))
     ratio = t_exact / t_sample
     return row("stance", f"exact stance_intervals, {count} random 6-24-leg gaits", t_exact / count * 1e6,
                "us/gait", t_sample / count * 1e6, f"us/gait (numpy, {phases_n} phases)", ratio, "< 1x",
@@ -235,7 +234,8 @@ def bench_table(quick: bool, tmp: Path) -> dict:
     # the baseline computes the same thing (up to float rounding at knots)
     tab = table_of(res, "walk", samples)
     hip, dhip, knee, dknee, contact = numpy_table(offs, d, math.radians(40), math.radians(-10), ku, kr, samples)
-    agree = bool(np.allclose(tab.position[:, :, 0], hip, atol=1e-6) and np.allclose(tab.position[:, :, 1], knee, atol=1e-6))
+    agree = bool(np.allclose(tab.position[:, :, 0], hip, atol=1e-6)
+                 and np.allclose(tab.position[:, :, 1], knee, atol=1e-6))
     ratio = t_gaitc / t_numpy
     return row("table", f"table_of 6 legs x 2 joints, {samples} samples", samples / t_gaitc, "samples/s",
                samples / t_numpy, "samples/s (one numpy expression)", ratio, "<= 2x", ratio <= 2,
@@ -326,7 +326,8 @@ def library_for_transitions() -> tuple[str, str]:
     return "@rhex", f"{why}: using @rhex"
 
 
-def bench_transitions(quick: bool, tmp: Path) -> tuple[dict, dict, dict]:
+# (complex: one benchmark's setup, runs and row, read top to bottom)
+def bench_transitions(quick: bool, tmp: Path) -> tuple[dict, dict, dict]:  # noqa: C901
     from gaitdsl.transition import DEFAULT_MAX_CYCLES, NoTransition, matched_period, search
 
     # (a) every ordered pair of a library, search only
@@ -339,7 +340,8 @@ def bench_transitions(quick: bool, tmp: Path) -> tuple[dict, dict, dict]:
         lib_note += f", but checking it failed ({type(e).__name__}: {e}): using @rhex"
         lib = "@rhex"
         res = gaitdsl.check([lib])
-    names = [n for n in res.reported if n in res.gaits and res.gaits[n].stance.valid and not res.gaits[n].stance.dynamic]
+    names = [n for n in res.reported
+             if n in res.gaits and res.gaits[n].stance.valid and not res.gaits[n].stance.dynamic]
     per_pair = []
     ordered = list(itertools.permutations(names, 2))
     lib_cycles = 1 if quick else DEFAULT_MAX_CYCLES  # --quick: two pairs, one cycle, to stay fast
@@ -353,7 +355,9 @@ def bench_transitions(quick: bool, tmp: Path) -> tuple[dict, dict, dict]:
         except NoTransition as e:
             per_pair.append({"pair": f"{a}->{b}", "ms": None, "no_transition": e.reason})
     timed = [p["ms"] for p in per_pair if p["ms"] is not None]
-    lib_row = row("transition_library", f"search per ordered pair of {lib} ({len(per_pair)} of {len(ordered)} pairs, max_cycles {lib_cycles})",
+    lib_row = row("transition_library",
+                  f"search per ordered pair of {lib} ({len(per_pair)} of {len(ordered)} pairs, "
+                  f"max_cycles {lib_cycles})",
                   statistics.median(timed) if timed else None, "ms/pair (median)", None, None, None,
                   "(reported)", None, library=lib, note=lib_note, max_cycles=lib_cycles, pairs=per_pair,
                   max_ms=max(timed) if timed else None, total_s=sum(timed) / 1e3)
@@ -403,11 +407,12 @@ def bench_transitions(quick: bool, tmp: Path) -> tuple[dict, dict, dict]:
                         "grid": None if grid is None else [float(grid[0]), float(-grid[1])]})
     speedup = t_grid / t_search if t_search else None
     ok = speedup is not None and speedup >= 100 and worse == 0
-    grid_row = row("transition_vs_grid", f"search (max_cycles 2) vs 12-shift grid, {len(pairs)} random {n_legs}-leg pairs",
+    grid_row = row("transition_vs_grid",
+                   f"search (max_cycles 2) vs 12-shift grid, {len(pairs)} random {n_legs}-leg pairs",
                    t_search / max(len(pairs), 1) * 1e3, "ms/pair", t_grid / max(len(pairs), 1) * 1e3,
                    "ms/pair (grid, K=2)", speedup, ">= 100x faster, objective >= grid", ok,
-                   speedup_is="grid time / search time", legs=n_legs, objective={"better": better, "equal": equal, "worse": worse,
-                                                                     "neither_found": both_none},
+                   speedup_is="grid time / search time", legs=n_legs,
+                   objective={"better": better, "equal": equal, "worse": worse, "neither_found": both_none},
                    pairs=details)
 
     # (c) scaling with legs and cycles; each cell runs in a child process with a time limit
@@ -569,9 +574,9 @@ def print_table(doc: dict) -> None:
         ratio = f"{r['ratio']:.3g}x" if r["ratio"] is not None else "-"
         met = {True: "yes", False: "NO", None: ""}[r["met"]]
         lines.append((r["name"], val, base, ratio, r["target"], met))
-    widths = [max(len(str(l[i])) for l in lines) for i in range(6)]
-    for k, l in enumerate(lines):
-        print("  ".join(str(c).ljust(w) for c, w in zip(l, widths)).rstrip())
+    widths = [max(len(str(row[i])) for row in lines) for i in range(6)]
+    for k, row in enumerate(lines):
+        print("  ".join(str(c).ljust(w) for c, w in zip(row, widths, strict=True)).rstrip())
         if k == 0:
             print("  ".join("-" * w for w in widths))
     for r in doc["rows"]:

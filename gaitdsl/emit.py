@@ -171,8 +171,10 @@ def emit_c(report: dict, t: Table) -> bytes:
     lines.append("};")
     lines.append("")
     if t.kind == "gait":
-        lines.append(f"static const float {p}_offset[{P}_LEGS] {P}_UNUSED = {{{', '.join(_cf(x) for x in report['offset'])}}};")
-        lines.append(f"static const float {p}_duty[{P}_LEGS] {P}_UNUSED = {{{', '.join(_cf(x) for x in report['duty'])}}};")
+        offsets = ", ".join(_cf(x) for x in report["offset"])
+        duties = ", ".join(_cf(x) for x in report["duty"])
+        lines.append(f"static const float {p}_offset[{P}_LEGS] {P}_UNUSED = {{{offsets}}};")
+        lines.append(f"static const float {p}_duty[{P}_LEGS] {P}_UNUSED = {{{duties}}};")
     else:
         lines.append(f"static const float {p}_time_s[{P}_SAMPLES] {P}_UNUSED = {{")
         for k0 in range(0, S, 8):

@@ -51,7 +51,8 @@ def _stance_table(stance, robot, unit: str) -> str:
         cls = ' class="bad"' if reason is not None else ""
         legs = " ".join(legs_of(robot, iv.mask)) or "—"
         rows.append(f"<tr{cls}><td>{num(iv.start)}</td><td>{num(iv.end)}</td><td>{iv.count}</td>"
-                    f'<td class="l">{escape(legs)}</td><td class="l">{escape("✗ " + reason if reason else "✓")}</td></tr>')
+                    f'<td class="l">{escape(legs)}</td>'
+                    f'<td class="l">{escape("✗ " + reason if reason else "✓")}</td></tr>')
     return "<table>" + "".join(rows) + "</table>"
 
 

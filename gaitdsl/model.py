@@ -7,8 +7,8 @@ exact seconds, lengths exact metres (`Fraction`); angles are radians and speeds 
 
 from __future__ import annotations
 
-from fractions import Fraction
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Literal
 
 from .errors import Span
@@ -88,7 +88,7 @@ class Gait:
         if self.strides is None or any(d == 0 for d in self.duties):
             return None
         f = self.frequency
-        return tuple(t * f / d for t, d in zip(self.strides, self.duties))
+        return tuple(t * f / d for t, d in zip(self.strides, self.duties, strict=True))
 
 
 @dataclass(frozen=True, kw_only=True)

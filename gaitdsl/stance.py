@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Iterable, Sequence
 
-
 CLASS_NAMES = {0: "aerial", 1: "monopod", 2: "bipod", 3: "tripod", 4: "tetrapod",
                5: "pentapod", 6: "hexapod"}
 
@@ -94,5 +93,5 @@ def sweep(pieces: Sequence[Iterable[tuple[Fraction, Fraction]]], lo: Fraction, h
 
 def stance_intervals(offsets: Sequence[Fraction], duties: Sequence[Fraction]) -> list[Interval]:
     """Exact stance intervals of a gait over one cycle [0, 1)."""
-    return sweep([leg_stance_pieces(o, d) for o, d in zip(offsets, duties)], Fraction(0), Fraction(1))
+    return sweep([leg_stance_pieces(o, d) for o, d in zip(offsets, duties, strict=True)], Fraction(0), Fraction(1))
 

@@ -459,7 +459,7 @@ def run_mutations(count: int, seed: int, workdir: Path, findings_dir: Path | Non
     cases: list[tuple[str, bytes]] = []
     if big_file:  # a 10 MB file, once per run
         cases.append(("tripod.gait", texts["tripod.gait"].encode() + b"#" * (10 * 1024 * 1024) + b"\n"))
-    for i in range(count - len(cases)):
+    for _ in range(count - len(cases)):
         name = r.choice(names)
         others = [texts[n] for n in names if n != name]
         cases.append((name, mutate(r, texts[name], others)))
@@ -485,7 +485,8 @@ def run_mutations(count: int, seed: int, workdir: Path, findings_dir: Path | Non
 def run_grammar(count: int, seed: int, workdir: Path, findings_dir: Path | None, stats: Stats,
                 log=print) -> list[tuple[bytes, Finding]]:
     """`count` grammar-generated inputs, checked beside the seed library (imports resolve)."""
-    from hypothesis import HealthCheck, given, seed as hseed, settings
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import seed as hseed
 
     lib = library_dir(workdir)
     target = lib / "generated.gait"

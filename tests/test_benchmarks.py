@@ -11,8 +11,8 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-ROWS = ["cli", "stance", "table", "transition_library", "transition_vs_grid", "transition_scaling", "transition_24_legs",
-        "player"]
+ROWS = ["cli", "stance", "table", "transition_library", "transition_vs_grid", "transition_scaling",
+        "transition_24_legs", "player"]
 
 
 def test_quick_benchmarks_write_every_row(tmp_path):

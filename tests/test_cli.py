@@ -11,8 +11,8 @@ import sys
 from pathlib import Path
 
 import pytest
-
-from conftest import RHEX, ROOT, run_gaitc as _run_gaitc
+from conftest import RHEX, ROOT
+from conftest import run_gaitc as _run_gaitc
 
 
 def run_gaitc(*args, cwd=None, env=None):
@@ -286,10 +286,12 @@ BROKEN: dict[str, bytes] = {
     "shape_cycle": b"shape a = b\nshape b = a\n" + ROBOT1.encode()
                    + b"gait g on r { period 1 s offset 0 duty 0.5 shape hip = a }\n",
     "buehler_on_full_duty": ROBOT1.encode()
-                            + b"gait g on r { period 1 s offset 0 duty 1 shape hip = buehler(sweep 1 rad, center 0 rad) }\n",
+                            + b"gait g on r { period 1 s offset 0 duty 1 "
+                              b"shape hip = buehler(sweep 1 rad, center 0 rad) }\n",
     "empty_buehler": ROBOT1.encode() + b"gait g on r { period 1 s offset 0 duty 0.5 shape hip = buehler() }\n",
     "cubic_one_key": ROBOT1.encode()
-                     + b"gait g on r { period 1 s offset 0 duty 0.5 shape hip = keyframes cubic { stance 0: 0 deg } }\n",
+                     + b"gait g on r { period 1 s offset 0 duty 0.5 "
+                       b"shape hip = keyframes cubic { stance 0: 0 deg } }\n",
     "margin_without_unit": b"robot r { leg 1 at (0, 0) m valid when margin >= 0.1 }\n",
     "transition_half_written": ROBOT1.encode() + b"gait a on r { period 1 s offset 0 duty 1 }\n"
                                + b"transition t on r { from a at 0 to zz at 0 leg 1 flight 1 s -> }\n",
@@ -383,8 +385,8 @@ ALL_FORMATS = ["-f", "json", "-f", "csv", "-f", "npz", "-f", "c", "-f", "yaml"]
 
 
 def _compile_all(tmp_path: Path, out: str, env=None) -> dict[str, str]:
-    p = run_gaitc("compile", "good.gait", "@rhex/tripod.gait", "@rhex/stair.gait", "-o", out, *ALL_FORMATS, "--samples", "200",
-                  cwd=tmp_path, env=env)
+    p = run_gaitc("compile", "good.gait", "@rhex/tripod.gait", "@rhex/stair.gait", "-o", out, *ALL_FORMATS,
+                  "--samples", "200", cwd=tmp_path, env=env)
     assert p.returncode == 0, p.stderr
     return {f.name: hashlib.sha256(f.read_bytes()).hexdigest() for f in sorted((tmp_path / out).iterdir())}
 

@@ -8,8 +8,8 @@ import re
 
 import pytest
 import typer
-
 from conftest import cli_imports, run_gaitc
+
 from gaitdsl import __version__
 from gaitdsl.cli import app
 

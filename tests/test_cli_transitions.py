@@ -7,9 +7,9 @@ import json
 import re
 
 import pytest
+from conftest import ROOT
 
 import gaitdsl
-from conftest import ROOT
 from gaitdsl.api import rule_from_text
 from gaitdsl.transition import MAX_MAX_CYCLES, GaitBreaksRule, LegCannotSwitch, NoTransition
 

@@ -24,12 +24,11 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
+from conftest import run_gaitc
 
 import gaitdsl
 from gaitdsl.errors import CODES
 from gaitdsl.loader import MAX_FILE_BYTES, MAX_IMPORT_DEPTH
-
-from conftest import ROOT, run_gaitc
 
 CORPUS = Path(__file__).resolve().parent / "diagnostics"
 ANNOTATION = re.compile(r"\b([EW]): (G\d{3})(?: line (\d+))? col (\d+)\b")

@@ -11,7 +11,7 @@ from gaitdsl.api import table_of
 
 
 def run(tmp_path, legs, offsets, duties, rule="stance >= 0", extra=""):
-    text = ("robot r {\n" + "".join(f"  leg {l}\n" for l in legs) + f"  valid when {rule}\n}}\n"
+    text = ("robot r {\n" + "".join(f"  leg {leg}\n" for leg in legs) + f"  valid when {rule}\n}}\n"
             f"gait g on r {{ period 1 s offset {' '.join(offsets)} duty {' '.join(duties)} {extra}}}\n")
     f = tmp_path / "g.gait"
     f.write_text(text, encoding="utf-8")

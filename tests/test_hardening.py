@@ -12,9 +12,9 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
 import gaitdsl
-from conftest import ROOT
 from gaitdsl import api
 from gaitdsl.check import MAX_LEGS
 from gaitdsl.compile import MAX_SAMPLES
@@ -32,7 +32,8 @@ def gaitc(*args, cwd=None, env=None):
 
 
 def robot(n_legs: int, joints: str = "joint hip rotary") -> str:
-    return "robot r {\n" + "".join(f"  leg {i}\n" for i in range(n_legs)) + f"  {joints}\n  valid when stance >= 0\n}}\n"
+    legs = "".join(f"  leg {i}\n" for i in range(n_legs))
+    return "robot r {\n" + legs + f"  {joints}\n  valid when stance >= 0\n}}\n"
 
 
 # ----------------------------------------------------------------- limits

@@ -111,7 +111,8 @@ def test_g311_value_out_in_either_unit(write):
 def test_g311_unused_part_is_not_checked(write):
     # duty 1: flight keyframes are never played, so an out-of-range one is no G311
     f = write("k.gait", LIMITED.format(lo="-45 deg", hi="45 deg") + "gait g on r {\n    period 1 s\n    offset 0\n"
-              "    duty 1\n    shape knee = keyframes linear { stance 0: 0 deg stance 0.5: 10 deg flight 0.5: 90 deg }\n}\n")
+              "    duty 1\n"
+              "    shape knee = keyframes linear { stance 0: 0 deg stance 0.5: 10 deg flight 0.5: 90 deg }\n}\n")
     assert [d.code for d in gaitdsl.check([str(f)]).errors] == []
 
 
@@ -142,7 +143,8 @@ def test_g201_relative_path_without_extension(write):
 def test_g106_bundled_folder_lists_its_files(write):
     f = write("a.gait", 'import "@rhex"\nrobot r { leg 1 }\n')
     [d] = [d for d in gaitdsl.check([str(f)]).diagnostics if d.code == "G106"]
-    assert d.hint.startswith('import one file of the library, e.g. `import "@rhex/rhex.gait"`') and "tripod.gait" in d.hint
+    assert d.hint.startswith('import one file of the library, e.g. `import "@rhex/rhex.gait"`')
+    assert "tripod.gait" in d.hint
 
 
 def test_g204_robot_of_a_bundled_library(write):
@@ -156,7 +158,8 @@ def test_g204_robot_of_a_bundled_library(write):
 
 def test_g204_robot_of_a_file_next_to_this_one(write):
     write("robots.gait", "# robot decoy { leg 1 }\nrobot quad { leg 1 }\n")
-    f = write("walk.gait", "gait g on quad { period 1 s offset 0 duty 1 }\ngait h on decoy { period 1 s offset 0 duty 1 }\n")
+    f = write("walk.gait", "gait g on quad { period 1 s offset 0 duty 1 }\n"
+                           "gait h on decoy { period 1 s offset 0 duty 1 }\n")
     res = gaitdsl.check([str(f)])
     d1, d2 = [d for d in res.diagnostics if d.code == "G204"]
     assert d1.hint.endswith('add `import "robots.gait"`')

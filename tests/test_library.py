@@ -5,7 +5,6 @@ from pathlib import Path
 import pytest
 
 import gaitdsl
-from gaitdsl.timeline import analyse_transition
 
 ROOT = Path(__file__).resolve().parent.parent
 RISE_TRANSITIONS = ROOT / "gaits" / "rise" / "transitions"
@@ -41,7 +40,6 @@ def test_rise_has_the_families_of_section_iv_b(gaits_only):
 
 def test_rhexlib_walking_speeds(gaits_only):
     from fractions import Fraction as F
-    import math
     expect = {"walk_slow": ("0.9", "0.6875", 0.6, -0.15), "walk": ("0.8", "0.69", 0.6109, -0.15),
               "walk_fast": ("0.53", "0.6226", 0.6981, -0.175), "jog": ("0.53", "0.56", 0.6981, -0.175)}
     for name, (period, duty, sweep, center) in expect.items():

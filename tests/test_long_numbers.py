@@ -10,9 +10,9 @@ from fractions import Fraction as F
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
 import gaitdsl
-from conftest import ROOT
 from gaitdsl.errors import GaitError
 from gaitdsl.parse import MAX_DIGITS, MAX_WHOLE_DIGITS, parse_text
 from gaitdsl.transition import exact_text, matched_period

@@ -3,37 +3,38 @@
 import math
 from fractions import Fraction as F
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gaitdsl.rules import support_margin
 
-O = (F(0), F(0))
+ORIGIN = (F(0), F(0))
 
 
 def test_square_inside():
     feet = [(F(1), F(1)), (F(-1), F(1)), (F(-1), F(-1)), (F(1), F(-1))]
-    m = support_margin(feet, O)
+    m = support_margin(feet, ORIGIN)
     assert m.sign == 1 and m.squared == 1
 
 
 def test_outside_triangle_is_negative_distance():
     feet = [(F(1), F(0)), (F(2), F(1)), (F(2), F(-1))]
-    m = support_margin(feet, O)
+    m = support_margin(feet, ORIGIN)
     assert m.sign == -1 and m.squared == 1
 
 
 def test_segment_and_point():
-    m = support_margin([(F(-1), F(1)), (F(1), F(1))], O)
+    m = support_margin([(F(-1), F(1)), (F(1), F(1))], ORIGIN)
     assert m.value == -1.0
-    m = support_margin([(F(0), F(-1)), (F(0), F(1))], O)  # com on the segment
+    m = support_margin([(F(0), F(-1)), (F(0), F(1))], ORIGIN)  # com on the segment
     assert m.sign == 0 and m.value == 0.0
-    assert support_margin([(F(3), F(4))], O).value == -5.0
-    assert support_margin([], O) is None
+    assert support_margin([(F(3), F(4))], ORIGIN).value == -5.0
+    assert support_margin([], ORIGIN) is None
 
 
 def test_exact_comparison_at_the_threshold():
     feet = [(F(1), F(1)), (F(-1), F(1)), (F(-1), F(-1)), (F(1), F(-1))]
-    m = support_margin(feet, O)
+    m = support_margin(feet, ORIGIN)
     assert m.compare(">=", F(1)) and not m.compare(">", F(1))
     assert m.compare(">", F(-3))
 
@@ -52,7 +53,7 @@ def test_margin_matches_brute_force_float_geometry(pts):
     """|margin| is the distance to the hull boundary; brute force: an edge is on the hull
     when every foot lies on one side of it."""
     feet = [(F(x), F(y)) for x, y in pts]
-    m = support_margin(feet, O)
+    m = support_margin(feet, ORIGIN)
     uniq = sorted(set(pts))
     edges = []
     for a in uniq:

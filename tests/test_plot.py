@@ -6,21 +6,18 @@ phases 0, .13, .5, .63 (paper Fig. 5); the leg diagram has one panel per leg who
 spans are exactly the leg's stance intervals (eq. 8), and each rotary leg wraps once per cycle.
 """
 
-import json
 import struct
 import subprocess
 import sys
 from fractions import Fraction as F
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT, run_gaitc
 
 import gaitdsl
 from gaitdsl import plot
 from gaitdsl.stance import leg_stance_pieces
-
-from conftest import ROOT, run_gaitc
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -332,7 +329,7 @@ def test_transition_figure(write):
         k = np.searchsorted(x, mid, side="right") - 1
         assert y[k] == iv.count
     # before 0 the tripod runs: 6, 3, 6, 3 … with the tripod's own steps, one cycle long
-    before = [(xx, yy) for xx, yy in zip(x, y) if xx < 0]
+    before = [(xx, yy) for xx, yy in zip(x, y, strict=True) if xx < 0]
     assert [yy for _, yy in before] == [6, 3, 6, 3]
     assert [xx for xx, _ in before] == pytest.approx([-0.53, -0.53 + 0.13 * 0.53, -0.53 + 0.5 * 0.53,
                                                       -0.53 + 0.63 * 0.53])
@@ -434,8 +431,8 @@ def test_check_validity_does_not_import_matplotlib(tmp_path):
 
 
 def test_importing_plot_module_is_light():
-    r = subprocess.run([sys.executable, "-c", "import sys, gaitdsl.plot, gaitdsl.html; print('matplotlib' in sys.modules)"],
-                       cwd=ROOT, capture_output=True, text=True, timeout=60)
+    code = "import sys, gaitdsl.plot, gaitdsl.html; print('matplotlib' in sys.modules)"
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert r.stdout.strip() == "False", r.stderr
 
 

@@ -71,7 +71,8 @@ def test_c_headers_of_two_robots_can_be_included_together(gaitc, tmp_path):
     import subprocess
 
     other = tmp_path / "other.gait"
-    other.write_text("robot hexa {\n" + "".join(f"    leg {i}\n" for i in range(1, 7)) + "    valid when stance >= 3\n}\n"
+    other.write_text("robot hexa {\n" + "".join(f"    leg {i}\n" for i in range(1, 7))
+                     + "    valid when stance >= 3\n}\n"
                      "gait tripod on hexa { period 0.5 s offset 0 0.5 0 0.5 0 0.5 duty 0.6 }\n")
     for src, out in (("@rhex/tripod.gait", "a"), (str(other), "b")):
         r = gaitc("compile", src, "-o", tmp_path / out, "-f", "c", "--samples", "8")

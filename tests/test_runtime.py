@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import ROOT, run_gaitc
+
 from gaitdsl import runtime as rt
 from gaitdsl.runtime import Library, Player, RouteError, load_table, make_table
 

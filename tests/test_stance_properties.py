@@ -1,8 +1,10 @@
 """Property tests of the exact stance analysis over random gaits with 1-12 legs."""
 
 from fractions import Fraction as F
+from itertools import pairwise
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gaitdsl.rules import Compare, Evaluator
 from gaitdsl.stance import in_stance, stance_intervals
@@ -23,7 +25,7 @@ def test_intervals_cover_the_cycle_in_order(g):
     offsets, duties = g
     ivs = stance_intervals(offsets, duties)
     assert ivs[0].start == 0 and ivs[-1].end == 1
-    for a, b in zip(ivs, ivs[1:]):
+    for a, b in pairwise(ivs):
         assert a.end == b.start
         assert a.mask != b.mask  # maximal: neighbours differ
     assert all(iv.start < iv.end for iv in ivs)
@@ -35,7 +37,7 @@ def test_counts_agree_with_direct_evaluation_inside_every_interval(g):
     offsets, duties = g
     for iv in stance_intervals(offsets, duties):
         for p in (iv.start, (iv.start + iv.end) / 2, iv.end - (iv.end - iv.start) / 1000):
-            direct = sum(1 << i for i, (o, d) in enumerate(zip(offsets, duties)) if in_stance(p, o, d))
+            direct = sum(1 << i for i, (o, d) in enumerate(zip(offsets, duties, strict=True)) if in_stance(p, o, d))
             assert direct == iv.mask
 
 

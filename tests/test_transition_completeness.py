@@ -393,7 +393,9 @@ class BruteForce:
         assert len(robot.joints) <= 1, "the brute force models one joint"
         self.joint = robot.joints[0].kind if robot.joints else None
         self.rotary = self.joint == "rotary"
-        kind = lambda d: STAND if d == 1 else UP if d == 0 else STEP
+        def kind(d):
+            return STAND if d == 1 else UP if d == 0 else STEP
+
         self.kinds = [(kind(A.duties[i]), kind(B.duties[i])) for i in range(n)]
         self.points = {g: [_stance_points(gait.shapes[i][0], gait.duties[i], self.rotary) if self.joint else None
                            for i in range(n)] for g, gait in (("A", A), ("B", B))}
@@ -566,7 +568,8 @@ class BruteForce:
 
     # -- options ----------------------------------------------------------------------
 
-    def options(self, i: int, shift: F) -> list[Opt]:
+    # (complex: the brute-force oracle stays one literal reading of the rules, so it can be checked by eye)
+    def options(self, i: int, shift: F) -> list[Opt]:  # noqa: C901
         kA, kB = self.kinds[i]
         K, TA, TB, W = self.K, self.TA, self.TB, self.window
         horizon = W + 3 * TB + 2 * max(self.S[i], TA)
@@ -789,7 +792,8 @@ class BruteForce:
                          for o in best.opts]
         return best
 
-    def _combinations(self, shift: F, opts: list[list[Opt]], best: Best | None) -> Best | None:
+    # (complex: the brute-force oracle stays one literal reading of the rules, so it can be checked by eye)
+    def _combinations(self, shift: F, opts: list[list[Opt]], best: Best | None) -> Best | None:  # noqa: C901
         n = self.n
         order = sorted(range(n), key=lambda i: len(opts[i]))
         depth = {leg: k for k, leg in enumerate(order)}
@@ -896,7 +900,7 @@ class BruteForce:
                   f"    from {self.A.name} at {exact_text((s0 / self.TA) % 1)}",
                   f"    to {self.B.name} at {exact_text(((s0 - best.shift) / self.TB) % 1)}",
                   f"    target period {exact_text(self.TB)} s"]
-        for leg, o in zip(self.robot.legs, best.opts):
+        for leg, o in zip(self.robot.legs, best.opts, strict=True):
             if o.kind == "stand":
                 lines.append(f"    leg {leg.id} pause 0 s -> 0 s")
             else:

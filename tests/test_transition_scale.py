@@ -16,17 +16,15 @@ from __future__ import annotations
 import importlib
 import random
 import sys
+from fractions import Fraction as F
 from pathlib import Path
 
 import pytest
-from fractions import Fraction as F
-
 from hypothesis import HealthCheck, Phase, given, settings
 
 import gaitdsl
-from gaitdsl.transition import NoTransition, best_transition, recheck, search, transition_source
+from gaitdsl.transition import NoTransition, best_transition, recheck, search, solver, transition_source
 from gaitdsl.transition import problem as T
-from gaitdsl.transition import solver
 
 E = importlib.import_module("gaitdsl.transition.enumeration")
 ROOT = Path(__file__).resolve().parents[1]
@@ -184,7 +182,8 @@ def test_the_solver_states_every_kind_of_rule_exactly(tmp_path, rule_text):
                 orig = solver.solve_shift
                 mp.setattr(solver, "solve_shift", lambda *a: calls.append(1) or orig(*a))
                 try:
-                    return best_transition(aA, aB, max_cycles=K, rule=rule), len(calls)
+                    # (best() is called in this same iteration, so the loop's current values are the ones meant)
+                    return best_transition(aA, aB, max_cycles=K, rule=rule), len(calls)  # noqa: B023
                 except NoTransition as e:
                     return e, len(calls)
 

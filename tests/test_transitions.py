@@ -6,7 +6,8 @@ from fractions import Fraction as F
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import gaitdsl
 from gaitdsl.rules import Evaluator
@@ -210,7 +211,7 @@ def gait_pairs(draw, legs=(4, 8)):
 
 def _write_pair(tmp_path, n, rows):
     text = _robot_text(n)
-    for name, (per, offs, duty, stride) in zip("AB", rows):
+    for name, (per, offs, duty, stride) in zip("AB", rows, strict=True):
         strides = " ".join(str(F(stride) * F(d).limit_denominator(100)) for d in duty)  # equal ground speeds
         text += (f"gait {name} on bot {{ period {per} s offset {' '.join(map(str, offs))} "
                  f"duty {' '.join(map(str, duty))} stride {strides} m }}\n")
@@ -309,7 +310,8 @@ def _no_shift_beats_the_candidates(aA, aB, max_cycles, rng, extra=300):
     """The search evaluates only event coincidences and option-change points (no grid);
     evaluate the same per-shift problem at many other shifts, including both neighbours of
     every candidate, and check that none is strictly better than what the search returned."""
-    from gaitdsl.transition import enumeration as E, problem as T
+    from gaitdsl.transition import enumeration as E
+    from gaitdsl.transition import problem as T
     try:
         found = search(aA, aB, max_cycles=max_cycles)
     except NoTransition:
@@ -333,7 +335,8 @@ def _no_shift_beats_the_candidates(aA, aB, max_cycles, rng, extra=300):
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(gait_pairs(legs=(4, 6)), st.integers(1, 3), st.integers(0, 2**32 - 1))  # 7 contact-only legs over 3 cycles: issue 19
+# 7 contact-only legs over 3 cycles: issue 19
+@given(gait_pairs(legs=(4, 6)), st.integers(1, 3), st.integers(0, 2**32 - 1))
 def test_no_shift_between_candidate_shifts_is_better(tmp_path, pair, max_cycles, seed):
     ab = _valid_pair(tmp_path, pair)
     if ab is not None:
@@ -461,8 +464,8 @@ def test_vectorised_count_rules_agree_with_the_evaluator():
             return (AllOf if rng.random() < 0.5 else AnyOf)(tuple(rule(depth + 1) for _ in range(rng.randint(1, 3))))
         if depth < 2 and k < 0.4:
             return Not(rule(depth + 1))
-        return Compare("stance", rng.choice([">=", ">", "<=", "<", "=="]), F(rng.randint(-2, 22), rng.choice([1, 2, 3])),
-                       None, rng.choice([None, rng.getrandbits(n)]))
+        return Compare("stance", rng.choice([">=", ">", "<=", "<", "=="]),
+                       F(rng.randint(-2, 22), rng.choice([1, 2, 3])), None, rng.choice([None, rng.getrandbits(n)]))
 
     for _ in range(200):
         r = rule()
@@ -481,7 +484,8 @@ def test_truncated_enumeration_still_returns_a_valid_transition(tmp_path, monkey
     legs = "\n".join(f"    leg {i + 1}" for i in range(n))
     p = tmp_path / "wave.gait"
     p.write_text(f"robot wave {{\n{legs}\n    valid when stance >= {n // 2}\n}}\n"
-                 f"gait A on wave {{ period 1 s offset {' '.join(f'{i}/{n}' for i in range(n))} duty 3/4 stride 0.075 m }}\n"
+                 f"gait A on wave {{ period 1 s offset {' '.join(f'{i}/{n}' for i in range(n))} "
+                 "duty 3/4 stride 0.075 m }\n"
                  f"gait B on wave {{ period 1.2 s offset {' '.join(f'{(n - 1 - i) * 2 % n}/{n}' for i in range(n))} "
                  "duty 2/3 stride 0.08 m }\n")
     res = gaitdsl.check([str(p)])

@@ -21,11 +21,10 @@ from fractions import Fraction as F
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 import gaitdsl
 from gaitdsl.transition import NoTransition, best_transition, generate, recheck
-
-from conftest import ROOT
 
 REAL = ROOT / "tests" / "data" / "real"
 FOLDERS = ("anymal_contacts", "anymal_joints", "mini_cheetah", "octopod")
@@ -85,7 +84,7 @@ def _is_event(phase0, period, t, event_phase):
 def _no_short_flight(found):
     """No flight shorter than 1 ms (an instant switch is a zero-length `pause`), and no lift
     that is neither instant nor at least 1 ms (a tick-long lift is an artefact, not a floor)."""
-    for i, (leg, o) in enumerate(zip(_legs(found), found.options)):
+    for i, (leg, o) in enumerate(zip(_legs(found), found.options, strict=True)):
         length = o.end - o.start
         # a leg A never lands is already up: on a robot without joints it may land at once
         if o.kind == "flight" and not (length == 0 and found.source.duties[i] == 0 and not found.source.robot.joints):
@@ -145,7 +144,8 @@ def test_the_ocs2_mode_sequences_are_what_the_gaits_say(lib):
     def modes(name):
         a = res.gaits[name]
         legs = a.gait.robot.leg_ids
-        return [("_".join(legs[i] for i in range(4) if iv.mask >> i & 1), iv.end - iv.start) for iv in a.stance.intervals]
+        return [("_".join(legs[i] for i in range(4) if iv.mask >> i & 1), iv.end - iv.start)
+                for iv in a.stance.intervals]
 
     assert modes("static_walk") == [("LF_RF_RH", F(1, 4)), ("RF_LH_RH", F(1, 4)), ("LF_RF_LH", F(1, 4)),
                                     ("LF_LH_RH", F(1, 4))]
@@ -181,7 +181,7 @@ def test_leaving_standing(lib, folder, a, b):
     assert found.ratio == 1
     _no_short_flight(found)
     flights = 0
-    for i, (leg, o) in enumerate(zip(_legs(found), found.options)):
+    for i, (leg, o) in enumerate(zip(_legs(found), found.options, strict=True)):
         assert A.duties[i] == 1
         assert o.ratio == 1, leg
         if o.kind != "flight":
@@ -234,7 +234,8 @@ transition stand_to_trot_by_hand on anymal_contacts {
     p.write_text(short)
     _, codes = _check_file(p)
     assert codes == [("G414", _line_of(short, "leg RF"))]
-    nowhere = good.replace("leg RF flight 0 s -> 0.35 s", "leg RF flight 0 s -> 0.5 s").replace("end 0.35 s", "end 0.5 s")
+    nowhere = (good.replace("leg RF flight 0 s -> 0.35 s", "leg RF flight 0 s -> 0.5 s")
+               .replace("end 0.35 s", "end 0.5 s"))
     p.write_text(nowhere)
     _, codes = _check_file(p)
     assert codes == [("G402", _line_of(nowhere, "leg RF"))]
@@ -268,7 +269,7 @@ def test_entering_standing(lib, folder, a, b):
     assert rule != "always" and "stance >= 2" in rule
     assert ta.stance.min_count >= 2  # never all legs in the air (nor fewer than the rule's 2)
     flights = 0
-    for i, (leg, o) in enumerate(zip(_legs(found), found.options)):
+    for i, (leg, o) in enumerate(zip(_legs(found), found.options, strict=True)):
         assert B.duties[i] == 1
         assert o.ratio == 1, leg
         if o.kind != "flight":
@@ -540,7 +541,7 @@ def test_cheetah_trotting_to_pacing_switches_in_stance(lib):
     found, text, ta = _generate(lib, "mini_cheetah", "trotting", "pacing")
     assert "    valid when stance >= 2\n" in text
     assert ta.stance.min_count >= 2
-    zero = [leg for leg, o in zip(_legs(found), found.options) if o.kind == "pause" and o.start == o.end]
+    zero = [leg for leg, o in zip(_legs(found), found.options, strict=True) if o.kind == "pause" and o.start == o.end]
     assert zero, text
     assert re.search(r"^    leg \S+ pause (\S+) s -> \1 s$", text, flags=re.MULTILINE)
     _no_short_flight(found)
@@ -653,7 +654,8 @@ def test_transition_all_includes_the_trot_and_pace_pairs(tmp_path, gaitc, folder
     # no flight shorter than 1 ms in any pair (and no tick-long lift)
     short = []
     for f in sorted(out.glob("*.gait")):
-        for leg, kind, t1, t2 in re.findall(r"^    leg (\S+) (flight|lift) (\S+) s -> (\S+) s", f.read_text(), flags=re.MULTILINE):
+        moves = re.findall(r"^    leg (\S+) (flight|lift) (\S+) s -> (\S+) s", f.read_text(), flags=re.MULTILINE)
+        for leg, kind, t1, t2 in moves:
             length = F(t2) - F(t1)
             if (kind == "flight" and 0 < length < MS) or (kind == "lift" and 0 < length < MS):
                 short.append(f"{f.stem}: leg {leg} {kind} {float(length) * 1000:.3g} ms")

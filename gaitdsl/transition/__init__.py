@@ -23,9 +23,19 @@ The search, for gaits A and B on one robot:
    the blended flight is (max |dθ/ds|)/(t₂ − t₁), so each leg has a minimum flight time.
 """
 
-from .problem import (DEFAULT_MAX_CYCLES, MAX_MAX_CYCLES, DifferentRobots, Found, GaitBreaksRule, LegCannotSwitch,
-                      NoTransition, Option, fastest_period, is_monotone,
-                      matched_period)
+from .problem import (
+                      DEFAULT_MAX_CYCLES,
+                      MAX_MAX_CYCLES,
+                      DifferentRobots,
+                      Found,
+                      GaitBreaksRule,
+                      LegCannotSwitch,
+                      NoTransition,
+                      Option,
+                      fastest_period,
+                      is_monotone,
+                      matched_period,
+)
 from .search import best_transition, choose_rule, search
 from .simple import simple_found, simple_switches
 from .source import exact_text, generate, parse_order, recheck, transition_source

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from itertools import pairwise
 from typing import NamedTuple
 
 import numpy as np
@@ -184,7 +185,7 @@ class _Enumeration:
         # transition's start (min of `starts`) it spans less than `p.span`
         self.F_first = np.where(self.F_flex, self.F_end, self.F_start)
         self.F_bits = np.concatenate(g.bits) if flat else np.zeros((0, self.E), dtype=g.dtype)
-        bounds = list(zip(self.offset.tolist(), (self.offset + sizes).tolist()))
+        bounds = list(zip(self.offset.tolist(), (self.offset + sizes).tolist(), strict=True))
         split = lambda x: [x[a:b] for a, b in bounds]  # noqa: E731
         self.leg_ranks, self.pauses = split(self.F_rank), split(self.F_pause)
         self.starts, self.ends, self.firsts = split(self.F_start), split(self.F_end), split(self.F_first)
@@ -277,7 +278,8 @@ class _Enumeration:
                      one(big), one(-big), one(-big), np.zeros(1, dtype=np.int64), cap)
         return self.local
 
-    def _extend(self, i, allowed, masks, choice, s_lo, e_hi, a_hi, pz, cap) -> None:
+    # (complex: one search step kept whole; splitting it is a change of its own, not a lint fix)
+    def _extend(self, i, allowed, masks, choice, s_lo, e_hi, a_hi, pz, cap) -> None:  # noqa: C901
         p = self.p
         n, E = p.n, self.E
         al = allowed[i]
@@ -352,7 +354,8 @@ class _Enumeration:
             self.local = cand
 
 
-def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[LegOption]],
+# (complex: one search step kept whole; splitting it is a change of its own, not a lint fix)
+def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[LegOption]],  # noqa: C901
                     explain: bool = False, window: int | None = None, ub: int | None = None):
     """Best (ratio, -duration, shift, options, start) at this shift, and a near miss.
 
@@ -532,7 +535,7 @@ def _order_ok(p: _Problem, starts: list[np.ndarray], choice: np.ndarray) -> np.n
     """Per row of option choices: do the `--order` groups start their switches in order?
     (Exact: ticks as int64 or Python ints, never floats, which overflow on long ticks.)"""
     ok = np.ones(len(choice), dtype=bool)
-    for g1, g2 in zip(p.order, p.order[1:]):
+    for g1, g2 in pairwise(p.order):
         # legs both gaits hold down switch at no particular instant: they bind no group
         late = [starts[i][choice[:, i]] for i in g1 if not p.stand[i]]
         early = [starts[i][choice[:, i]] for i in g2 if not p.stand[i]]

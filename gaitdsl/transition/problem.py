@@ -10,8 +10,8 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
 from fractions import Fraction
+from typing import NamedTuple
 
 import numpy as np
 
@@ -117,7 +117,8 @@ def fastest_period(a: GaitAnalysis) -> Fraction:
     return need
 
 
-_FLIGHT_TIMES: dict[tuple, tuple] = {}  # (id(aA), id(aB), TB) -> (aA, aB, result): the search and the simple switch ask alike
+# (id(aA), id(aB), TB) -> (aA, aB, result): the search and the simple switch ask alike
+_FLIGHT_TIMES: dict[tuple, tuple] = {}
 
 
 def _min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) -> list[Fraction]:
@@ -191,10 +192,11 @@ def _held_phases(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[st
     starts = np.nonzero(equal & ~np.concatenate([[False], equal[:-1]]))[0]
     if runs is not None:  # where B's stance holds the angle for a while: (first, last) sample of each run
         ends = np.nonzero(equal & ~np.concatenate([equal[1:], [False]]))[0]
-        for a, b in zip(starts, ends):
+        for a, b in zip(starts, ends, strict=True):  # (one end per run start)
             if b > a and _joints_agree(aB, leg, angles, kinds, float(u[a])) and _joints_agree(
                     aB, leg, angles, kinds, float(u[b])):
-                runs.append((Fraction(float(u[a])).limit_denominator(10**7), Fraction(float(u[b])).limit_denominator(10**7)))
+                runs.append((Fraction(float(u[a])).limit_denominator(10**7),
+                             Fraction(float(u[b])).limit_denominator(10**7)))
     candidates = [float(u[k]) for k in starts]
     flips = np.nonzero(~equal[:-1] & ~equal[1:] & (np.sign(diff[:-1]) != np.sign(diff[1:]))
                        & (np.abs(diff[:-1]) < 1.0))[0]
@@ -264,7 +266,8 @@ class _Problem:
     liftoff) or "lift" (a leg B never lands joins B's flight at the start of its B cycle).
     """
 
-    def __init__(self, aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction, max_cycles: int,
+    # (complex: one search step kept whole; splitting it is a change of its own, not a lint fix)
+    def __init__(self, aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction, max_cycles: int,  # noqa: C901
                  allow_pause: bool, order: list[list[int]] | None, rule: Rule):
         self.aA, self.aB = aA, aB
         self.A, self.B = A, B = aA.gait, aB.gait
@@ -291,7 +294,7 @@ class _Problem:
         self.lut = (np.array([self.ev.holds(m) for m in range(1 << n)], dtype=bool)
                     if n <= LUT_LEGS else None)
         dA, dB = A.duties, B.duties
-        lift_phase = [(o + d) % 1 for o, d in zip(A.offsets, A.duties)]
+        lift_phase = [(o + d) % 1 for o, d in zip(A.offsets, A.duties, strict=True)]
         # how each leg leaves A and enters B (§8.1)
         self.lift_mode, self.land_mode = [], []
         self.stand = [False] * n
@@ -305,7 +308,8 @@ class _Problem:
                 self.land_mode.append("none")
                 same = self.jointless or (const_a and const_b and all(
                     abs(_wrap(x - y, j.kind == "rotary")) <= 1e-9
-                    for x, y, j in zip(_stance_angles(aA, i), _stance_angles(aB, i), joints)))
+                    # (strict=False: no angles without curves)
+                    for x, y, j in zip(_stance_angles(aA, i), _stance_angles(aB, i), joints, strict=False)))
                 self.stand[i] = same
                 if not same:
                     self.blocked[i] = (f"leg {self.robot.legs[i].id} is down throughout both {A.name!r} and "
@@ -360,7 +364,9 @@ class _Problem:
         for d in dens:
             Q = _lcm(Q, d)
         self.Q = Q
-        tick = lambda x: int(x * Q)  # exact: Q clears every denominator above
+        def tick(x: Fraction) -> int:
+            return int(x * Q)  # exact: Q clears every denominator above
+
         self.tA, self.tB = tick(TA), tick(TB)
         self.window = K * self.tA  # switch options start in [0, window)
         self.span = self.K * self.tA  # and a combination's starts lie within less than this
@@ -462,7 +468,8 @@ class _Problem:
         """Candidate shifts of B in [0, T_B') ticks, deterministic and sorted (`shift_tags`)."""
         return sorted(self.shift_tags())
 
-    def shift_tags(self) -> dict[int, int]:
+    # (complex: one search step kept whole; splitting it is a change of its own, not a lint fix)
+    def shift_tags(self) -> dict[int, int]:  # noqa: C901
         """Candidate shifts of B in [0, T_B') ticks, each with the earliest instant (ticks) at
         which what it marks happens: a shift matters only to combinations whose span reaches
         that instant, so once the best has ratio 1 and duration D, a shift tagged at T_A + D
@@ -570,7 +577,8 @@ def _wrap(d: float, rotary: bool) -> float:
 _new = tuple.__new__  # LegOption(...) without its keyword handling: this is the search's hottest loop
 
 
-def _options(p: _Problem, shift: int) -> list[list[LegOption]]:
+# (complex: one search step kept whole; splitting it is a change of its own, not a lint fix)
+def _options(p: _Problem, shift: int) -> list[list[LegOption]]:  # noqa: C901
     """Every leg's options for this shift (flights in order of touchdown, then pauses)."""
     out = []
     L = p.L

@@ -7,8 +7,20 @@ from fractions import Fraction
 from ..analysis import GaitAnalysis
 from ..rules import Evaluator, Rule
 from .enumeration import _evaluate_shift, _min_window, _ratio_bound
-from .problem import (DEFAULT_MAX_CYCLES, MAX_MAX_CYCLES, DifferentRobots, Found, GaitBreaksRule, LegCannotSwitch,
-                      NoTransition, Option, _min_flight_times, _options, _Problem, matched_period)
+from .problem import (
+    DEFAULT_MAX_CYCLES,
+    MAX_MAX_CYCLES,
+    DifferentRobots,
+    Found,
+    GaitBreaksRule,
+    LegCannotSwitch,
+    NoTransition,
+    Option,
+    _min_flight_times,
+    _options,
+    _Problem,
+    matched_period,
+)
 from .simple import simple_found, simple_switches
 
 
@@ -57,7 +69,8 @@ def choose_rule(aA: GaitAnalysis, aB: GaitAnalysis, rule: Rule | None = None) ->
     return rule
 
 
-def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_cycles: int = DEFAULT_MAX_CYCLES,
+# (complex: one search step kept whole; splitting it is a change of its own, not a lint fix)
+def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_cycles: int = DEFAULT_MAX_CYCLES,  # noqa: C901
            allow_pause: bool = True, order: list[list[int]] | None = None, rule: Rule | None = None) -> Found:
     """Find the best flight-retimed (and paused) transition from A to B; raise NoTransition.
 
@@ -165,7 +178,8 @@ def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = T
                                  allow_pause=allow_pause, order=order, rule=rule))
     except NoTransition as e:
         failure = e
-    if order is None and failure is None or (failure is not None and not isinstance(failure, (GaitBreaksRule, DifferentRobots))):
+    if order is None and failure is None or (
+            failure is not None and not isinstance(failure, (GaitBreaksRule, DifferentRobots))):
         TB, matched = matched_period(aA.gait, aB.gait, aA, aB, speed_match)
         need = _min_flight_times(aA, aB, TB)
         for phase in simple_switches(aA, aB):

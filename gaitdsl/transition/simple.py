@@ -17,7 +17,8 @@ def _wrapped(d: np.ndarray, rotary: bool) -> np.ndarray:
     return (d + math.pi) % (2 * math.pi) - math.pi if rotary else d
 
 
-def simple_switches(aA: GaitAnalysis, aB: GaitAnalysis, samples: int = 4096) -> list[tuple[Fraction, Fraction]]:
+# (complex: one search step kept whole; splitting it is a change of its own, not a lint fix)
+def simple_switches(aA: GaitAnalysis, aB: GaitAnalysis, samples: int = 4096) -> list[tuple[Fraction, Fraction]]:  # noqa: C901
     """Phase pairs (φ_A, φ_B) where both gaits put the robot in the same configuration
     (paper III-A, g_A(φ_A) = g_B(φ_B)): the same legs down and every joint at the same angle.
 
@@ -30,7 +31,7 @@ def simple_switches(aA: GaitAnalysis, aB: GaitAnalysis, samples: int = 4096) -> 
         return []
     if A.duties != B.duties:
         return []
-    shifts = {(b - a) % 1 for a, b in zip(A.offsets, B.offsets)}
+    shifts = {(b - a) % 1 for a, b in zip(A.offsets, B.offsets, strict=True)}
     if len(shifts) != 1:
         return []
     delta = shifts.pop()
@@ -73,7 +74,7 @@ def simple_switches(aA: GaitAnalysis, aB: GaitAnalysis, samples: int = 4096) -> 
         # identical motion for every leg: any phase works, and between two events of A the
         # switch is the same; offer every event (a touchdown or a liftoff of some leg), so
         # that the choice does not depend on where A's phase 0 is
-        events = sorted({o % 1 for o in A.offsets} | {(o + d) % 1 for o, d in zip(A.offsets, A.duties)})
+        events = sorted({o % 1 for o in A.offsets} | {(o + d) % 1 for o, d in zip(A.offsets, A.duties, strict=True)})
         return [(phi, (phi + delta) % 1) for phi in events]
     out = []
     for phi in sorted(candidates):

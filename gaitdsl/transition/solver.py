@@ -19,6 +19,7 @@ the rank of each (transition start, option end) pair instead of a number of tick
 from __future__ import annotations
 
 import functools
+from itertools import pairwise
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -181,8 +182,9 @@ class _Model:
 
     def _linear(self, op: str, expr, rhs: int):
         m = self.m
-        return {">=": lambda: m.Add(expr >= rhs), ">": lambda: m.Add(expr > rhs), "<=": lambda: m.Add(expr <= rhs),
-                "<": lambda: m.Add(expr < rhs), "==": lambda: m.Add(expr == rhs), "!=": lambda: m.Add(expr != rhs)}[op]()
+        return {">=": lambda: m.Add(expr >= rhs), ">": lambda: m.Add(expr > rhs),
+                "<=": lambda: m.Add(expr <= rhs), "<": lambda: m.Add(expr < rhs),
+                "==": lambda: m.Add(expr == rhs), "!=": lambda: m.Add(expr != rhs)}[op]()
 
     @staticmethod
     def _exact(op: str, a: int, b: int) -> bool:
@@ -243,7 +245,8 @@ class _Model:
         return True  # always
 
     # -- starts, ends, spread, order -------------------------------------------------------
-    def _span_constraints(self) -> None:
+    # (complex: one search step kept whole; splitting it is a change of its own, not a lint fix)
+    def _span_constraints(self) -> None:  # noqa: C901
         """The transition's start S (at most every chosen start, in A's first cycle), the
         spread of starts below `span`, `--order`, and the duration to minimise: M − S in
         ticks (relative to the earliest instant) where CP-SAT's int64 holds them, else
@@ -261,7 +264,7 @@ class _Model:
                 st[i] = m.NewIntVar(0, len(st_rank), f"start{i}")
                 for k, o in enumerate(opts[i]):
                     m.Add(st[i] == st_rank[o.start]).OnlyEnforceIf(self.x[i][k])
-            for g1, g2 in zip(p.order, p.order[1:]):
+            for g1, g2 in pairwise(p.order):
                 for a in g1:
                     for b in g2:
                         if a in st and b in st:
@@ -308,14 +311,14 @@ class _Model:
             return
         m.AddExactlyOne([z for z, _ in self.z.values()])
         durations = sorted({max(opts[i][k].end - s0, 0) for s0, (_, allowed) in self.z.items()
-                            for i, ks in zip(moving, allowed) for k in ks})
+                            for i, ks in zip(moving, allowed, strict=True) for k in ks})
         d_rank = {d: r for r, d in enumerate(durations)}
         self.D_max = len(durations)
         D = m.NewIntVar(0, len(durations), "duration_rank")
         self.duration = D
         self.pairs = []
         for s0, (z, allowed) in self.z.items():
-            for i, ks in zip(moving, allowed):
+            for i, ks in zip(moving, allowed, strict=True):
                 m.AddBoolOr([z.Not()] + [self.x[i][k] for k in ks])
                 # the longest ends first: an option at least as long as the one before needs
                 # no constraint of its own beyond the rank

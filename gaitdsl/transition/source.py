@@ -103,11 +103,11 @@ def transition_source(found: Found, name: str, imports: list[str]) -> str:
         limit = fastest_period(aB)
         if found.target_period == limit and limit > 0:
             lines.append(f"# Ground-speed matching (eq. 9) is capped by the joints' max speed: {B.name} runs at "
-                         f"{float(found.target_period):.6g} s (its own period: {float(B.period):.6g} s), the fastest its "
-                         "shapes allow, so it moves the body slower than " f"{A.name}.")
+                         f"{float(found.target_period):.6g} s (its own period: {float(B.period):.6g} s), "
+                         "the fastest its shapes allow, so it moves the body slower than " f"{A.name}.")
         else:
-            lines.append(f"# Ground-speed matching (eq. 9): {B.name} runs at {float(found.target_period):.6g} s instead "
-                         f"of {float(B.period):.6g} s so it moves the body as fast as {A.name}.")
+            lines.append(f"# Ground-speed matching (eq. 9): {B.name} runs at {float(found.target_period):.6g} s "
+                         f"instead of {float(B.period):.6g} s so it moves the body as fast as {A.name}.")
     else:
         lines.append(f"# No ground-speed matching: {B.name} runs at its own period.")
     for note in found.notes:
@@ -119,7 +119,7 @@ def transition_source(found: Found, name: str, imports: list[str]) -> str:
               f"    from {A.name} at {exact_text(found.source_phase, tick=True)}",
               f"    to {B.name} at {exact_text(found.target_phase, tick=True)}",
               f"    target period {exact_text(found.target_period)} s"]
-    for leg, o in zip(robot.legs, found.options):
+    for leg, o in zip(robot.legs, found.options, strict=True):
         lines.append(f"    leg {leg.id} {o.kind} {exact_text(o.start, tick=True)} s -> {exact_text(o.end, tick=True)} s"
                      + (f"   # ratio {float(o.ratio):.4g}" if o.kind == "flight" else ""))
     lines.append(f"    end {exact_text(found.duration, tick=True)} s")
