@@ -12,8 +12,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from typing import Iterable, Literal
-
+from typing import Any, Iterable, Literal
 
 Severity = Literal["error", "warning"]
 
@@ -66,7 +65,8 @@ CODES: dict[str, ErrorCode] = _registry(
     ErrorCode("G308", "shape not usable here", "error", "shape wing = buehler(…)   # on a limited joint"),
     ErrorCode("G309", "bad keyframes", "error", "keyframes linear { stance 1.5: 0 deg }"),
     ErrorCode("G310", "joint exceeds its max speed", "warning", "period 0.05 s   # hip needs 120 rad/s"),
-    ErrorCode("G311", "limited joint leaves its range", "error", "keyframes linear { stance 0: 90 deg }   # limited(-45 deg, 45 deg)"),
+    ErrorCode("G311", "limited joint leaves its range", "error",
+              "keyframes linear { stance 0: 90 deg }   # limited(-45 deg, 45 deg)"),
     ErrorCode("G312", "margin rule needs foot positions", "error", "valid when margin >= 0.02 m   # legs lack `at`"),
     ErrorCode("G313", "non-positive period or frequency", "error", "period 0 s"),
     ErrorCode("G314", "bad shape parameter", "error", "buehler(sweep 40 deg, centre 0 deg)"),
@@ -79,8 +79,10 @@ CODES: dict[str, ErrorCode] = _registry(
     ErrorCode("G401", "not a liftoff instant of the source gait", "error", "leg 1 flight 0.2 s -> 0.5 s"),
     ErrorCode("G402", "not a touchdown instant of the target gait", "error", "leg 1 flight 0.33 s -> 0.5 s"),
     ErrorCode("G403", "a leg must switch exactly once", "error", "(leg 3 has no `flight` or `pause` line)"),
-    ErrorCode("G404", "stance pauses are forbidden on this robot", "error", "leg 1 pause 0.1 s -> 0.3 s   # robot: stance pause forbidden"),
-    ErrorCode("G405", "pause does not join the two gaits", "error", "leg 1 pause 0.1 s -> 0.3 s   # leg in flight at 0.1 s"),
+    ErrorCode("G404", "stance pauses are forbidden on this robot", "error",
+              "leg 1 pause 0.1 s -> 0.3 s   # robot: stance pause forbidden"),
+    ErrorCode("G405", "pause does not join the two gaits", "error",
+              "leg 1 pause 0.1 s -> 0.3 s   # leg in flight at 0.1 s"),
     ErrorCode("G406", "end is before the last switch", "error", "end 0.5 s   # leg 4 touches down at 1.32 s"),
     ErrorCode("G407", "transition is invalid", "error", "(stance count drops to 2 at 0.40 s)"),
     ErrorCode("G408", "gaits are on different robots", "error", "transition t on rhex { from rise_tripod at 0 … }"),
@@ -162,7 +164,8 @@ FIXES: dict[str, str] = {
     "G410": "Write the liftoff time before the touchdown time.",
     "G411": "Add the missing `from`, `to`, `target period` or `end` line.",
     "G412": "Relax the rule, allow stance pauses, or choose other gaits; the message names the blocking constraint.",
-    "G413": "Give a longer `target period` (gaitc transition caps ground-speed matching at the fastest period the joints allow).",
+    "G413": "Give a longer `target period` "
+            "(gaitc transition caps ground-speed matching at the fastest period the joints allow).",
     "G414": "Give the flight at least its floor (docs/language.md §8.1): the leg's nominal flight in the gait "
             "that has one, and the joints' speed minimum; start and end it where the joint angles meet.",
     "G501": "Split the file; gait files are small.",
@@ -193,7 +196,7 @@ class Diagnostic:
     severity: Severity = "error"
     notes: tuple[str, ...] = field(default=())
 
-    def to_json(self) -> dict:
+    def to_json(self) -> dict[str, Any]:
         s = self.span
         return {
             "code": self.code,

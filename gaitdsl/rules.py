@@ -7,11 +7,11 @@ distance, a rational number, so no rounding can flip a verdict.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Union
-
 
 Point = tuple[Fraction, Fraction]
 
@@ -49,7 +49,7 @@ Rule = Union[Always, AllOf, AnyOf, Not, Compare]
 
 DEFAULT_RULE = Compare("stance", ">=", Fraction(3))
 
-_OPS = {
+_OPS: dict[str, Callable[[Fraction, Fraction], bool]] = {
     ">=": lambda a, b: a >= b,
     ">": lambda a, b: a > b,
     "<=": lambda a, b: a <= b,
@@ -66,7 +66,7 @@ def _fmt(x: Fraction) -> str:
     return repr(round(f, 12)) if abs(f) >= 1e-4 else repr(f)
 
 
-def rule_text(rule: Rule, top: bool = True, number=None) -> str:
+def rule_text(rule: Rule, top: bool = True, number: Callable[[Fraction], str] | None = None) -> str:
     """Canonical text of a rule, as written in a `.gait` file (`number` formats thresholds:
     by default rounded for reading; `transition.exact_text` writes them exactly)."""
     fmt = number or _fmt
@@ -165,13 +165,14 @@ def support_margin(feet: list[Point], com: Point) -> Margin | None:
         return Margin(-1 if d2 else 0, d2)
     inside = all(_cross(hull[i], hull[(i + 1) % len(hull)], com) > 0 for i in range(len(hull)))
     if inside:
-        best = None
+        best: Fraction | None = None
         for i in range(len(hull)):
             a, b = hull[i], hull[(i + 1) % len(hull)]
             dx, dy = b[0] - a[0], b[1] - a[1]
             c = _cross(a, b, com)
             d2 = c * c / (dx * dx + dy * dy)
             best = d2 if best is None or d2 < best else best
+        assert best is not None  # (a hull of three or more points has edges)
         return Margin(1, best)
     d2 = min(_dist2_to_segment(com, hull[i], hull[(i + 1) % len(hull)]) for i in range(len(hull)))
     return Margin(-1 if d2 else 0, d2)
@@ -181,7 +182,7 @@ def support_margin(feet: list[Point], com: Point) -> Margin | None:
 
 # margins are exact and costly (rational hulls); every Evaluator of one robot geometry
 # shares them: checking a folder of transitions evaluates the same stance sets again and again
-_MARGINS: dict[tuple, dict[int, Margin | None]] = {}
+_MARGINS: dict[tuple[tuple[Point | None, ...], Point], dict[int, Margin | None]] = {}
 
 
 @dataclass
@@ -191,11 +192,10 @@ class Evaluator:
     rule: Rule
     positions: tuple[Point | None, ...]
     com: Point
-    _margins: dict[int, Margin | None] | None = None  # this geometry's entry of _MARGINS
+    _margins: dict[int, Margin | None] = field(init=False)  # this geometry's entry of _MARGINS
 
-    def __post_init__(self):
-        if self._margins is None:
-            self._margins = _MARGINS.setdefault((self.positions, self.com), {})
+    def __post_init__(self) -> None:
+        self._margins = _MARGINS.setdefault((self.positions, self.com), {})
 
     def margin(self, mask: int) -> Margin | None:
         if mask not in self._margins:

@@ -9,8 +9,8 @@ keyframes have c = d = 0; cubic keyframes are a periodic spline. Derivatives are
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
+from dataclasses import dataclass, field
 from fractions import Fraction
 
 import numpy as np
@@ -37,6 +37,11 @@ class Curve:
     widths: np.ndarray  # hⱼ (last one wraps to starts[0] + 1)
     coef: np.ndarray  # [segments, 4]: a, b, c, d
     slope: float  # 2π (rotary) or 0 (limited)
+    # lookup tables derived from the above in __post_init__ (not compared, not shown)
+    _linear: bool = field(init=False, repr=False, compare=False)
+    _tables: tuple[np.ndarray, ...] = field(init=False, repr=False, compare=False)
+    _b0: np.ndarray = field(init=False, repr=False, compare=False)
+    _starts: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # Per-segment lookup rows for `evaluate`, built once: gathering from 1-D tables with
@@ -72,7 +77,7 @@ class Curve:
 
     def _extrema(self, derivative_of_position: bool) -> tuple[float, float]:
         lo, hi = math.inf, -math.inf
-        for (a, b, c, d), h in zip(self.coef, self.widths):
+        for (a, b, c, d), h in zip(self.coef, self.widths, strict=True):
             if derivative_of_position:
                 # speed b + 2ct + 3dt² + slope; extreme at ends or at t = -c / (3d)
                 ts = [0.0, float(h)]
@@ -152,6 +157,7 @@ def build_curve(shape: Shape, duty: Fraction, joint: Joint) -> Curve:
             raise ShapeProblem("G308", f"buehler() needs 0 < duty < 1, got duty {float(duty):g}",
                                "a clock needs both a stance and a flight part")
         S, C = shape.sweep, shape.center
+        assert S is not None and C is not None  # (check gives every buehler() both)
         return _linear([0.0, d], [C - S / 2, C + S / 2 - slope * d], slope)
     knots: dict[float, float] = {}
     closing: float | None = None
