@@ -43,9 +43,14 @@ import heapq
 import json
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
+
+# This file imports nothing but numpy and the few stdlib modules above (tests/test_runtime.py
+# holds it to that), so its annotations use builtins: metadata values are numbers or names.
+_Meta = dict[str, float | str]
 
 __all__ = ["Table", "Library", "Player", "Frame", "Hop", "RouteError", "load_table"]
 
@@ -74,8 +79,8 @@ class Table:
 
     kind: str  # "gait" | "transition"
     name: str
-    legs: tuple
-    joints: tuple
+    legs: tuple[str, ...]
+    joints: tuple[str, ...]
     grid: np.ndarray
     position: np.ndarray
     velocity: np.ndarray
@@ -90,9 +95,9 @@ class Table:
     source_period_s: float = 0.0
     target_period_s: float = 0.0
     duration_s: float = 0.0
-    pv: np.ndarray | None = None  # [rows, 2·L·J]: positions then velocities, flattened, per row
+    pv: np.ndarray = field(init=False)  # [rows, 2·L·J]: positions then velocities, flattened, per row
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         rows = self.position.shape[0]
         self.pv = np.ascontiguousarray(np.concatenate(
             [self.position.reshape(rows, -1), self.velocity.reshape(rows, -1)], axis=1))
@@ -107,12 +112,12 @@ class Table:
         return (self.target_phase + self.duration_s / self.target_period_s) % 1.0
 
 
-def _as_str_tuple(a) -> tuple:
+def _as_str_tuple(a: npt.ArrayLike) -> tuple[str, ...]:
     return tuple(str(x) for x in np.asarray(a).tolist())
 
 
-def _meta_from_npz(z) -> dict:
-    out = {}
+def _meta_from_npz(z: np.lib.npyio.NpzFile) -> _Meta:
+    out: _Meta = {}
     for k in _META_KEYS:
         if k in z.files:
             v = z[k]
@@ -120,7 +125,7 @@ def _meta_from_npz(z) -> dict:
     return out
 
 
-def load_table(path, **meta) -> Table:
+def load_table(path: str | os.PathLike[str], **meta: float | str) -> Table:
     """Load one compiled gait or transition from NAME.npz or NAME.json.
 
     For an NPZ, metadata (period, and for transitions from/to/phases/periods/duration) comes
@@ -175,7 +180,9 @@ def load_table(path, **meta) -> Table:
     return make_table(info.get("kind", kind), info, grid, pos, vel, contact, legs, joints, path)
 
 
-def make_table(kind, info, grid, pos, vel, contact, legs, joints, where="table") -> Table:
+def make_table(kind: object, info: _Meta, grid: npt.ArrayLike, pos: npt.ArrayLike, vel: npt.ArrayLike,
+               contact: npt.ArrayLike, legs: tuple[str, ...] | list[str], joints: tuple[str, ...] | list[str],
+               where: str = "table") -> Table:
     """Build a playable `Table` from arrays (as `gaitdsl.compile.Table` holds them) and metadata."""
     grid = np.ascontiguousarray(grid, dtype=np.float64)
     pos = np.ascontiguousarray(pos, dtype=np.float64)
@@ -186,7 +193,7 @@ def make_table(kind, info, grid, pos, vel, contact, legs, joints, where="table")
         raise ValueError(f"{where}: inconsistent table shapes {pos.shape}, {vel.shape}, {contact.shape}")
     name = str(info.get("name", "?"))
 
-    def need(key):
+    def need(key: str) -> float | str:
         if key not in info:
             raise ValueError(f"{where}: {kind} {name!r} needs {key!r} (put the report NAME.json beside the "
                              f"NPZ, or pass {key}=... to load_table)")
@@ -227,7 +234,8 @@ def gait_position(t: Table, phase: float) -> np.ndarray:
     x = (phase % 1.0) * s
     i = min(int(x), s - 1)
     f = x - i
-    return t.position[i] + (t.position[i + 1] - t.position[i]) * f
+    row: np.ndarray = t.position[i] + (t.position[i + 1] - t.position[i]) * f
+    return row
 
 
 def _whole_turns(diff: np.ndarray) -> np.ndarray:
@@ -252,7 +260,8 @@ class Hop:
 class Library:
     """Gait and transition tables by name, with a route search between gaits."""
 
-    def __init__(self, tables=()):
+    # (no typing import here for Iterable: see the note at the top)
+    def __init__(self, tables=()) -> None:  # type: ignore[no-untyped-def]
         self.gaits: dict[str, Table] = {}
         self.transitions: dict[str, Table] = {}
         for t in tables:
@@ -264,11 +273,11 @@ class Library:
         (self.gaits if t.kind == "gait" else self.transitions)[t.name] = t
 
     @classmethod
-    def load_dir(cls, folder, check: bool = True) -> "Library":
+    def load_dir(cls, folder: str | os.PathLike[str], check: bool = True) -> Library:
         """Every NAME.npz (metadata from NAME.json beside it) or lone NAME.json in `folder`."""
         folder = os.fspath(folder)
         names = sorted(os.listdir(folder))
-        stems = {}
+        stems: dict[str, str] = {}
         for n in names:
             stem, ext = os.path.splitext(n)
             if ext == ".npz" or (ext == ".json" and stem not in stems):
@@ -279,7 +288,7 @@ class Library:
         return lib
 
     @classmethod
-    def load(cls, paths, check: bool = True) -> "Library":
+    def load(cls, paths, check: bool = True) -> Library:  # type: ignore[no-untyped-def]  # (as __init__)
         lib = cls(load_table(p) for p in paths)
         if check:
             lib.check()
@@ -295,7 +304,7 @@ class Library:
         for t in self.transitions.values():
             for gname, row, phase, what in ((t.source, t.position[0], t.source_phase, "start"),
                                             (t.target, t.position[-1], t.end_phase, "end")):
-                g = self.gaits.get(gname)
+                g = self.gaits.get(gname) if gname is not None else None
                 if g is None:
                     continue
                 if g.legs != t.legs or g.joints != t.joints:
@@ -319,10 +328,12 @@ class Library:
         out_edges: dict[str, list[Table]] = {}
         for t in self.transitions.values():
             if t.target in self.gaits:
+                assert t.source is not None  # (make_table gives every transition both ends)
                 out_edges.setdefault(t.source, []).append(t)
         counter = 0
-        heap = [(0.0, 0, counter, current, phase, period_s, ())]
-        seen: set = set()  # (gait, phase, period): the same state has the same future
+        heap: list[tuple[float, int, int, str, float, float, tuple[Hop, ...]]] = [
+            (0.0, 0, counter, current, phase, period_s, ())]
+        seen: set[tuple[str, float, float]] = set()  # (gait, phase, period): the same state has the same future
         while heap:
             cost, hops, _, gait, ph, per, path = heapq.heappop(heap)
             if gait == target:
@@ -332,6 +343,7 @@ class Library:
                 continue
             seen.add(key)
             for t in sorted(out_edges.get(gait, ()), key=lambda t: t.name):
+                assert t.source is not None and t.target is not None
                 if any(h.source == t.target for h in path) or t.target == current:
                     continue  # no cycles
                 scale = per / t.source_period_s
@@ -421,7 +433,10 @@ class Player:
     @property
     def gait(self) -> str:
         """The gait running now, or, during a transition, the one it leads to."""
-        return self._tr.target if self._mode == _TRANSITION else self._gait.name
+        if self._mode == _TRANSITION:
+            assert self._tr is not None and self._tr.target is not None
+            return self._tr.target
+        return self._gait.name
 
     @property
     def phase(self) -> float:
@@ -444,6 +459,7 @@ class Player:
             raise RouteError(f"unknown gait {gait!r}; loaded: {', '.join(sorted(self.lib.gaits))}")
         if self._mode == _TRANSITION:
             t = self._tr
+            assert t is not None and t.target is not None
             route = self.lib.route(t.target, t.end_phase, t.target_period_s * self._tr_scale, gait,
                                    self.time_scaling)
         else:
@@ -451,11 +467,12 @@ class Player:
         self._route = route
         return list(route)
 
-    def status(self) -> dict:
+    def status(self) -> dict[str, float | str | list[str]]:
         s = {"time_s": self.time_s, "mode": "transition" if self._mode == _TRANSITION else "gait",
              "gait": self.gait, "period_s": self._period, "phase": self._phase,
              "route": [h.transition for h in self._route]}
         if self._mode == _TRANSITION:
+            assert self._tr is not None
             s.update(transition=self._tr.name, transition_time_s=self._tr_t,
                      transition_duration_s=self._tr.duration_s * self._tr_scale, time_scale=self._tr_scale,
                      target_period_s=self._tr.target_period_s * self._tr_scale)
@@ -481,6 +498,7 @@ class Player:
                     if wait <= rem:
                         rem -= wait
                         if hop_t.source_phase < self._phase:  # the wait crosses a cycle wrap
+                            assert self._gait.turns is not None  # (a gait table has its turns)
                             np.add(self._acc_pos, self._gait.turns, out=self._acc_pos)
                         self._phase = hop_t.source_phase
                         self.time_s = start + (dt - rem)
@@ -488,6 +506,7 @@ class Player:
                         continue
                 self._advance_phase(rem / per)
                 break
+            assert self._tr is not None  # (in a transition)
             dur = self._tr.duration_s * self._tr_scale
             left = dur - self._tr_t
             if rem < left:
@@ -507,6 +526,7 @@ class Player:
             n = math.floor(ph)
             ph -= n
             turns = self._gait.turns
+            assert turns is not None  # (a gait table has its turns)
             for _ in range(int(n)):
                 np.add(self._acc_pos, turns, out=self._acc_pos)
         self._phase = ph
@@ -524,6 +544,7 @@ class Player:
 
     def _finish(self) -> None:
         t = self._tr
+        assert t is not None and t.target is not None
         self._evaluate()  # the transition's last row
         g = self.lib.gaits[t.target]
         self._mode = _GAIT
@@ -566,6 +587,7 @@ class Player:
                 i = s - 1
             f = x - i
         else:
+            assert self._tr is not None  # (in a transition)
             g = self._tr
             s = g.samples
             x = self._tr_t / (self._tr_scale * g.duration_s) * (s - 1)
