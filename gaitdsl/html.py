@@ -8,11 +8,18 @@ page is byte-for-byte deterministic, and it is written atomically.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from html import escape
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from .errors import format_text
+from .errors import Diagnostic, format_text
 from .report import airborne_text, legs_of, num, stance_range
+
+if TYPE_CHECKING:
+    from .analysis import StanceAnalysis
+    from .api import Result
+    from .model import Robot
 
 CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;margin:2rem auto;max-width:1200px;
@@ -31,7 +38,7 @@ nav a{margin-right:1rem}
 """
 
 
-def _verdict_html(stance) -> str:
+def _verdict_html(stance: StanceAnalysis | None) -> str:
     if stance is None:
         return '<span class="verdict bad">not checked (see diagnostics)</span>'
     from .report import verdict_text
@@ -40,7 +47,7 @@ def _verdict_html(stance) -> str:
     return f'<span class="verdict {kind}">{verdict_text(stance, short=True)}</span>'
 
 
-def _stance_table(stance, robot, unit: str) -> str:
+def _stance_table(stance: StanceAnalysis | None, robot: Robot, unit: str) -> str:
     if stance is None:
         return ""
     bad = {(v.start, v.end): v.reason for v in stance.violations}
@@ -67,7 +74,7 @@ def _prefix_ids(svg: str, prefix: str) -> str:
     return re.sub(r'href="#([^"]+)"', lambda m: f'href="#{p}{m.group(1)}"', svg)
 
 
-def _figure(res, name: str) -> str:
+def _figure(res: Result, name: str) -> str:
     from .plot import figure_bytes, figure_of
 
     try:
@@ -78,14 +85,14 @@ def _figure(res, name: str) -> str:
     return f'<figure aria-label="{escape(name)} figure">{svg}</figure>'
 
 
-def _diagnostics(res, items) -> str:
+def _diagnostics(res: Result, items: Sequence[Diagnostic]) -> str:
     if not items:
         return ""
     text = "\n".join(format_text(d, res.sources) for d in items)
     return f"<h3>diagnostics</h3><pre>{escape(text)}</pre>"
 
 
-def _gait_section(res, name: str) -> str:
+def _gait_section(res: Result, name: str) -> str:
     a = res.gaits[name]
     g, r, s = a.gait, a.gait.robot, a.stance
     out = [f'<section id="{escape(name)}"><h2>gait {escape(name)} on {escape(r.name)}</h2>',
@@ -113,7 +120,7 @@ def _gait_section(res, name: str) -> str:
     return "\n".join(out)
 
 
-def _transition_section(res, name: str) -> str:
+def _transition_section(res: Result, name: str) -> str:
     ta = res.transitions[name]
     t, r, s = ta.transition, ta.transition.robot, ta.stance
     out = [f'<section id="{escape(name)}"><h2>transition {escape(name)} on {escape(r.name)}</h2>',
@@ -137,7 +144,7 @@ def _transition_section(res, name: str) -> str:
     return "\n".join(out)
 
 
-def html_page(res) -> str:
+def html_page(res: Result) -> str:
     """The whole page as text (deterministic)."""
     names = [n for n in res.reported if n in res.gaits or n in res.transitions]
     summary = ['<tr><th class="l">name</th><th class="l">kind</th><th class="l">class / duration</th>'
@@ -168,7 +175,7 @@ def html_page(res) -> str:
             "<body>\n" + "\n".join(b for b in body if b) + "\n</body>\n</html>\n")
 
 
-def write_html(res, html_path) -> Path:
+def write_html(res: Result, html_path: str | Path) -> Path:
     """Write the page atomically; returns its path."""
     from .emit import write_all
 
