@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from fractions import Fraction
 from itertools import pairwise
 from typing import NamedTuple
 
@@ -21,7 +22,7 @@ import numpy as np
 from ..rules import AllOf, AnyOf, Compare, Not, Rule
 from ..stance import sweep
 from . import problem as _problem
-from .problem import FORWARD_CHECK_MIN, LegOption, _Problem
+from .problem import FORWARD_CHECK_MIN, Best, LegOption, _Problem
 
 
 def _ratio_bound(opts: list[list[LegOption]]) -> int:
@@ -55,7 +56,7 @@ def _min_window(opts: list[list[LegOption]], threshold: int, first_before: int) 
     return best
 
 
-def _mask_dtype(n: int):
+def _mask_dtype(n: int) -> type:
     return np.uint8 if n <= 8 else np.uint16 if n <= 16 else np.uint32 if n <= 32 else np.uint64
 
 
@@ -108,7 +109,7 @@ def _shift_grid(p: _Problem, shift: int, opts: list[list[LegOption]]) -> _Grid:
 
     grid_arr = np.array(grid, dtype=np.int64 if end < 2 ** 62 else object)
 
-    def indicators(legs, lo, hi) -> np.ndarray:
+    def indicators(legs: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """[legs, E]: is each leg down on each interval, from its pieces' (lo, hi) ticks."""
         keep = lo < end
         legs, lo, hi = legs[keep], lo[keep], np.minimum(hi[keep], end)
@@ -117,7 +118,7 @@ def _shift_grid(p: _Problem, shift: int, opts: list[list[LegOption]]) -> _Grid:
                  - np.bincount(flat + np.searchsorted(grid_arr, hi), minlength=n * (E + 1)))
         return np.cumsum(marks.reshape(n, E + 1), axis=1)[:, :E] > 0
 
-    def arrays(pieces_per_leg):
+    def arrays(pieces_per_leg: list[list[tuple[int, int]]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         legs = np.array([i for i, pcs in enumerate(pieces_per_leg) for _ in pcs], dtype=np.int64)
         dt = np.int64 if end < 2 ** 62 and p.horizon < 2 ** 62 else object
         lo = np.array([a for pcs in pieces_per_leg for a, _ in pcs] + [0], dtype=dt)[:-1]
@@ -145,6 +146,9 @@ def _shift_grid(p: _Problem, shift: int, opts: list[list[LegOption]]) -> _Grid:
     return _Grid(grid, bits, b_pieces, end, dtype)
 
 
+NearMiss = tuple[Fraction | int, str]  # (ticks the rule fails for, why): the least-bad combination at a shift
+
+
 class _Best(NamedTuple):
     """The best combination an enumeration has seen: its duration (ticks), pauses, choice."""
 
@@ -160,7 +164,7 @@ class _Enumeration:
     depth first, so nothing is left unseen (`truncate` instead keeps the shortest rows: the
     fallback once the work budget is spent, which is then not proven)."""
 
-    def __init__(self, p: _Problem, opts: list[list[LegOption]], g: _Grid, best: tuple | None, explain: bool,
+    def __init__(self, p: _Problem, opts: list[list[LegOption]], g: _Grid, best: Best | None, explain: bool,
                  budget: int):
         self.p, self.opts, self.g = p, opts, g
         self.E = len(g.grid) - 1
@@ -186,11 +190,14 @@ class _Enumeration:
         self.F_first = np.where(self.F_flex, self.F_end, self.F_start)
         self.F_bits = np.concatenate(g.bits) if flat else np.zeros((0, self.E), dtype=g.dtype)
         bounds = list(zip(self.offset.tolist(), (self.offset + sizes).tolist(), strict=True))
-        split = lambda x: [x[a:b] for a, b in bounds]  # noqa: E731
+
+        def split(x: np.ndarray) -> list[np.ndarray]:
+            return [x[a:b] for a, b in bounds]
+
         self.leg_ranks, self.pauses = split(self.F_rank), split(self.F_pause)
         self.starts, self.ends, self.firsts = split(self.F_start), split(self.F_end), split(self.F_first)
         self.cap = -best[1] if best is not None and not explain else None  # strictly shorter, at best's ratio
-        self.cap_ratio = best[0] if self.cap is not None else None
+        self.cap_ratio = best[0] if best is not None and self.cap is not None else None
         self.truncate = False
         self.work = 0
         self.budget = budget if self.small else budget // 40  # (Python ints cost far more than int64)
@@ -201,7 +208,7 @@ class _Enumeration:
         # can some combination spread its starts over `span` at all?
         self.spread = bool(moving.any()) and max(self.F_first[moving]) - min(self.F_start[moving]) >= p.span
 
-    def allowed(self, threshold: int, cap) -> list[np.ndarray] | None:
+    def allowed(self, threshold: int, cap: int | None) -> list[np.ndarray] | None:
         """Per leg, the options that can take part at this threshold (ratio ≥ it; shorter
         than `cap`; for a monotone rule without the dominated ones, and forward checked)."""
         p, n = self.p, self.p.n
@@ -273,13 +280,17 @@ class _Enumeration:
         self.local = None
         dt = np.int64 if self.small else object
         big = self.p.big
-        one = lambda v: np.array([v], dtype=object).astype(dt)  # noqa: E731
+
+        def one(v: int) -> np.ndarray:
+            return np.array([v], dtype=object).astype(dt)
+
         self._extend(0, allowed, np.zeros((1, self.E), dtype=self.g.dtype), np.zeros((1, 0), dtype=np.int64),
                      one(big), one(-big), one(-big), np.zeros(1, dtype=np.int64), cap)
         return self.local
 
     # (complex: one search step kept whole; splitting it is a change of its own, not a lint fix)
-    def _extend(self, i, allowed, masks, choice, s_lo, e_hi, a_hi, pz, cap) -> None:  # noqa: C901
+    def _extend(self, i: int, allowed: list[np.ndarray], masks: np.ndarray, choice: np.ndarray,  # noqa: C901
+                s_lo: np.ndarray, e_hi: np.ndarray, a_hi: np.ndarray, pz: np.ndarray, cap: int | None) -> None:
         p = self.p
         n, E = p.n, self.E
         al = allowed[i]
@@ -355,8 +366,9 @@ class _Enumeration:
 
 
 # (complex: one search step kept whole; splitting it is a change of its own, not a lint fix)
-def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[LegOption]],  # noqa: C901
-                    explain: bool = False, window: int | None = None, ub: int | None = None):
+def _evaluate_shift(p: _Problem, shift: int, best: Best | None, opts: list[list[LegOption]],  # noqa: C901
+                    explain: bool = False, window: int | None = None,
+                    ub: int | None = None) -> tuple[Best | None, NearMiss | None]:
     """Best (ratio, -duration, shift, options, start) at this shift, and a near miss.
 
     Exact: the enumeration, or where it would need more than its work budget the solver
@@ -417,7 +429,8 @@ def _evaluate_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list
     return (ratio, -max(max(o.end for o in sel) - first, 0), shift, sel, first), None
 
 
-def _ratio_search(p: _Problem, opts, enum: _Enumeration, ub: int, best: tuple | None, explain: bool) -> _Best | None:
+def _ratio_search(p: _Problem, opts: list[list[LegOption]], enum: _Enumeration, ub: int, best: Best | None,
+                  explain: bool) -> _Best | None:
     """The best combination at the highest feasible min ratio (lexicographic: ratio, then
     duration, then pauses)."""
     ratios = sorted({o.ratio for leg in opts for o in leg if o.ratio <= ub}, reverse=True)
@@ -475,7 +488,8 @@ def _undominated(idx: np.ndarray, bits: np.ndarray, ranks: np.ndarray, starts: n
     np.fill_diagonal(dom, False)
     order = np.arange(m)
     strict = dom & (~dom.T | (order[:, None] < order[None, :]))
-    return idx[~strict.any(axis=0)]
+    kept: np.ndarray = idx[~strict.any(axis=0)]
+    return kept
 
 
 def _valid_rows(p: _Problem, masks: np.ndarray) -> np.ndarray:
@@ -483,18 +497,21 @@ def _valid_rows(p: _Problem, masks: np.ndarray) -> np.ndarray:
     if masks.shape[1] == 0:  # an instant switch at t = 0: nothing but the gaits' own configuration
         return np.ones(len(masks), dtype=bool)
     if p.lut is not None:
-        return p.lut[masks].all(axis=1)
+        rows: np.ndarray = p.lut[masks].all(axis=1)
+        return rows
     holds = _rule_array(p.rule, masks)  # too many legs for a table: count rules vectorise
     if holds is None:  # a margin rule: evaluate each distinct stance set once
         uniq, inv = np.unique(masks, return_inverse=True)
         holds = np.array([p.valid(int(m)) for m in uniq], dtype=bool)[inv.reshape(masks.shape)]
-    return holds.all(axis=1)
+    valid = np.asarray(holds.all(axis=1))  # (numpy's stubs allow a scalar here)
+    return valid
 
 
 def _popcount(masks: np.ndarray) -> np.ndarray:
     """Set bits per element of an unsigned integer array (legs down per stance mask)."""
     if hasattr(np, "bitwise_count"):  # numpy >= 2.0
-        return np.bitwise_count(masks)
+        counts: np.ndarray = np.bitwise_count(masks)
+        return counts
     x = masks.astype(np.uint64)  # the classic SWAR count, for older numpy
     x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
     x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
@@ -524,10 +541,11 @@ def _rule_array(rule: Rule, masks: np.ndarray) -> np.ndarray | None:
         inner = _rule_array(rule.inner, masks)
         return None if inner is None else ~inner
     if isinstance(rule, (AllOf, AnyOf)):
-        parts = [_rule_array(r, masks) for r in rule.items]
-        if any(x is None for x in parts):
+        parts = [x for r in rule.items if (x := _rule_array(r, masks)) is not None]
+        if len(parts) < len(rule.items):
             return None
-        return (np.logical_and if isinstance(rule, AllOf) else np.logical_or).reduce(parts)
+        out: np.ndarray = (np.logical_and if isinstance(rule, AllOf) else np.logical_or).reduce(parts)
+        return out
     return np.ones(masks.shape, dtype=bool)  # always
 
 
@@ -535,6 +553,7 @@ def _order_ok(p: _Problem, starts: list[np.ndarray], choice: np.ndarray) -> np.n
     """Per row of option choices: do the `--order` groups start their switches in order?
     (Exact: ticks as int64 or Python ints, never floats, which overflow on long ticks.)"""
     ok = np.ones(len(choice), dtype=bool)
+    assert p.order is not None  # (called only with --order)
     for g1, g2 in pairwise(p.order):
         # legs both gaits hold down switch at no particular instant: they bind no group
         late = [starts[i][choice[:, i]] for i in g1 if not p.stand[i]]
@@ -544,7 +563,8 @@ def _order_ok(p: _Problem, starts: list[np.ndarray], choice: np.ndarray) -> np.n
     return ok
 
 
-def _near_miss(p: _Problem, opts, b_pieces, end):
+def _near_miss(p: _Problem, opts: list[list[LegOption]], b_pieces: list[list[tuple[int, int]]],
+               end: int) -> NearMiss | None:
     """The least-bad combination at this shift (each leg's shortest option), described."""
     sel = [min(leg, key=lambda o: (o.end - o.start, o.start)) for leg in opts]
     pieces = []
@@ -558,7 +578,7 @@ def _near_miss(p: _Problem, opts, b_pieces, end):
             pc.append((t1, t2))
         pc += [(max(a, t2), b) for a, b in b_pieces[i] if b > t2]
         pieces.append(sorted(pc))
-    ivs = sweep(pieces, 0, end)
+    ivs = sweep(pieces, 0, end)  # type: ignore[arg-type]  # (ticks: sweep is as exact on ints as on Fractions)
     bad = [iv for iv in ivs if not p.valid(iv.mask)]
     if not bad:
         return None

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -19,6 +20,9 @@ from ..analysis import GaitAnalysis
 from ..model import Gait, Robot
 from ..rules import AllOf, AnyOf, Compare, Evaluator, Not, Rule
 from ..timeline import FlightProfile
+
+if TYPE_CHECKING:
+    from ..shapes import Curve
 
 DEFAULT_MAX_CYCLES = 3
 MAX_MAX_CYCLES = 8
@@ -51,6 +55,10 @@ class LegCannotSwitch(NoTransition):
 
 class DifferentRobots(NoTransition):
     """A and B are gaits of different robots (G408)."""
+
+
+# a shift's best, as the search compares them: (ratio, -duration, shift, options, start)
+Best = tuple[int, int, int, list["LegOption"], int]
 
 
 @dataclass(frozen=True)
@@ -118,7 +126,7 @@ def fastest_period(a: GaitAnalysis) -> Fraction:
 
 
 # (id(aA), id(aB), TB) -> (aA, aB, result): the search and the simple switch ask alike
-_FLIGHT_TIMES: dict[tuple, tuple] = {}
+_FLIGHT_TIMES: dict[tuple[int, int, Fraction], tuple[GaitAnalysis, GaitAnalysis, tuple[Fraction, ...]]] = {}
 
 
 def _min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) -> list[Fraction]:
@@ -154,10 +162,11 @@ def _lcm(a: int, b: int) -> int:
     return a * b // math.gcd(a, b)
 
 
-_STANCE_SAMPLES: dict[int, tuple] = {}  # id(curve) -> (curve, duty, u, θ(u)): B's stance, sampled once
+# id(curve) -> (curve, duty, u, θ(u)): B's stance, sampled once
+_STANCE_SAMPLES: dict[int, tuple[Curve, float, np.ndarray, np.ndarray]] = {}
 
 
-def _joints_agree(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str], u_star: float) -> bool:
+def _joints_agree(aB: GaitAnalysis, leg: int, angles: list[float], kinds: Sequence[str], u_star: float) -> bool:
     for j in range(1, len(angles)):
         d = aB.curves[leg][j].evaluate(np.array([u_star]))[0][0] - angles[j]
         if kinds[j] == "rotary":
@@ -167,8 +176,8 @@ def _joints_agree(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[s
     return True
 
 
-def _held_phases(aB: GaitAnalysis, leg: int, angles: list[float], kinds: list[str],
-                 runs: list | None = None) -> list[Fraction]:
+def _held_phases(aB: GaitAnalysis, leg: int, angles: list[float], kinds: Sequence[str],
+                 runs: list[tuple[Fraction, Fraction]] | None = None) -> list[Fraction]:
     """Every local phase u in B's stance [0, δ) where every joint holds `angles` (mod 2π for
     rotary): the first of each run of samples that equal it, and each crossing between two."""
     B = aB.gait
@@ -289,7 +298,8 @@ class _Problem:
         self.monotone = is_monotone(rule)
         self.ev = Evaluator(rule, self.robot.positions, self.robot.com)
         self.valid_cache: dict[int, bool] = {}
-        self._a_arrays = None  # (enumeration._shift_grid: A's stance pieces as arrays, made once)
+        # (enumeration._shift_grid: A's stance pieces as arrays, made once)
+        self._a_arrays: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self.unproven = 0  # shifts whose problem was not solved to the end (docs/language.md §8.2)
         self.lut = (np.array([self.ev.holds(m) for m in range(1 << n)], dtype=bool)
                     if n <= LUT_LEGS else None)
@@ -345,7 +355,7 @@ class _Problem:
                         for c in aA.curves[i]]
                 for start_phase, which in phases:
                     angles = [float(h[which]) for h in held]
-                    runs: list = []
+                    runs: list[tuple[Fraction, Fraction]] = []
                     self.pause_u[i].extend((start_phase, u) for u in _held_phases(aB, i, angles, kinds, runs))
                     self.pause_runs[i].extend((start_phase, lo, hi) for lo, hi in runs)
         # ticks also resolve TB/48000, the resolution of the shortest flights that joint speed
@@ -364,6 +374,7 @@ class _Problem:
         for d in dens:
             Q = _lcm(Q, d)
         self.Q = Q
+
         def tick(x: Fraction) -> int:
             return int(x * Q)  # exact: Q clears every denominator above
 
@@ -421,8 +432,8 @@ class _Problem:
         self.zero_pauses: dict[int, dict[int, list[int]]] = {}
         for i in range(n):
             td0 = self.b_touch0[i][0] % self.tB if self.tB else 0
-            for t1, u in self.pause_starts[i]:
-                self.zero_pauses.setdefault((t1 - u - td0) % self.tB, {}).setdefault(i, []).append(t1)
+            for t1, u_ticks in self.pause_starts[i]:
+                self.zero_pauses.setdefault((t1 - u_ticks - td0) % self.tB, {}).setdefault(i, []).append(t1)
         self.a_events = sorted({x for pcs in self.a_pieces for piece in pcs for x in piece})
         # on a robot without joints a leg may switch in stance wherever both gaits hold it
         # down; with `stance pause allowed` it may also stay down from an A liftoff to the
@@ -521,13 +532,15 @@ class _Problem:
                 cands[shift] = at
 
         for i in range(self.n):
-            if last[i] is None:
+            last_i = last[i]
+            if last_i is None:
                 continue
             for j in range(self.n):
-                if j == i or first[j] is None or first[j] > last[i]:
+                first_j = first[j]
+                if j == i or first_j is None or first_j > last_i:
                     continue
-                lo = bisect.bisect_left(a_events[i], first[j])
-                hi = bisect.bisect_right(a_events[i], last[i])
+                lo = bisect.bisect_left(a_events[i], first_j)
+                hi = bisect.bisect_right(a_events[i], last_i)
                 for t in a_events[i][lo:hi]:
                     for b in betas[j]:
                         add((t - b) % tB, t)

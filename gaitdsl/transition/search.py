@@ -6,6 +6,7 @@ from fractions import Fraction
 
 from ..analysis import GaitAnalysis
 from ..rules import Evaluator, Rule
+from ..stance import Interval
 from .enumeration import _evaluate_shift, _min_window, _ratio_bound
 from .problem import (
     DEFAULT_MAX_CYCLES,
@@ -14,6 +15,7 @@ from .problem import (
     Found,
     GaitBreaksRule,
     LegCannotSwitch,
+    LegOption,
     NoTransition,
     Option,
     _min_flight_times,
@@ -24,7 +26,7 @@ from .problem import (
 from .simple import simple_found, simple_switches
 
 
-def _breaks(a: GaitAnalysis, rule: Rule) -> list:
+def _breaks(a: GaitAnalysis, rule: Rule) -> list[Interval]:
     """The intervals of gait a's cycle on which `rule` fails (exact)."""
     if rule == a.gait.rule and a.stance.valid:  # its own analysis already says so
         return []
@@ -85,15 +87,16 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     TB, matched = matched_period(A, B, aA, aB, speed_match)
     p = _Problem(aA, aB, TB, max_cycles, allow_pause, order, rule)
     for i in range(p.n):
-        if p.blocked[i]:
-            raise LegCannotSwitch(p.blocked[i])
+        blocked = p.blocked[i]
+        if blocked:
+            raise LegCannotSwitch(blocked)
         if not (p.stand[i] or p.liftoffs[i] or p.lift_mode[i] == "join" or p.pause_starts[i] or p.stay_ticks[i]
                 or p.contact_switch[i]):
             raise LegCannotSwitch(f"leg {A.robot.legs[i].id} never lifts off in {A.name!r} (duty 1) at an angle "
                                   f"{B.name!r} can take over from, and cannot pause into it")
     if all(p.stand):  # nothing moves: an instant switch at t = 0
-        opts = [Option("pause", Fraction(0), Fraction(0), Fraction(1)) for _ in range(p.n)]
-        return Found(A, B, TB, matched, Fraction(0), Fraction(0), opts, Fraction(0), Fraction(1), 0, rule=rule)
+        pauses = [Option("pause", Fraction(0), Fraction(0), Fraction(1)) for _ in range(p.n)]
+        return Found(A, B, TB, matched, Fraction(0), Fraction(0), pauses, Fraction(0), Fraction(1), 0, rule=rule)
     best = None
     near = None
     # most promising shifts first (highest ratio bound, then shortest duration bound), so
@@ -111,7 +114,7 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     stages = ([s for s in ordered if tags[s] < 2 * p.tA], [s for s in ordered if tags[s] >= 2 * p.tA])
     ranked = []
     for stage in stages:
-        by_bound: dict[int, list] = {}
+        by_bound: dict[int, list[tuple[int, list[list[LegOption]]]]] = {}
         for shift in stage:
             if not relevant(shift):
                 continue
@@ -149,21 +152,20 @@ def search(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True, max_
     ratio, neg_duration, shift, sel, start = best
     Q, L = p.Q, p.L
     # rebase: the transition starts at the first switch; legs both gaits hold down switch there
-    opts = []
+    switches: list[Option] = []
     for o in sel:
         if o.stand:
-            opts.append(Option("pause", Fraction(0), Fraction(0), Fraction(1)))
+            switches.append(Option("pause", Fraction(0), Fraction(0), Fraction(1)))
         elif o.flexible:  # an instant switch anywhere in [end, start]: as early as the span allows
             t = Fraction(max(o.end, start) - start, Q)
-            opts.append(Option("pause", t, t, Fraction(1)))
+            switches.append(Option("pause", t, t, Fraction(1)))
         else:
-            opts.append(Option("pause" if o.pause else "lift" if o.lift else "flight", Fraction(o.start - start, Q),
+            switches.append(Option("pause" if o.pause else "lift" if o.lift else "flight", Fraction(o.start - start, Q),
                                Fraction(o.end - start, Q), Fraction(o.ratio, L)))
-    ratio = Fraction(ratio, L)
     source_phase = (Fraction(start, Q) / p.TA) % 1
     target_phase = (Fraction(start - shift, Q) / TB) % 1
-    return Found(A, B, TB, matched, source_phase, target_phase, opts, Fraction(-neg_duration, Q), ratio, tried,
-                 rule=rule, proven_optimal=p.unproven == 0)
+    return Found(A, B, TB, matched, source_phase, target_phase, switches, Fraction(-neg_duration, Q),
+                 Fraction(ratio, L), tried, rule=rule, proven_optimal=p.unproven == 0)
 
 
 def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = True,
@@ -188,6 +190,7 @@ def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = T
             if all(o.kind == "pause" or o.end - o.start >= need[i] for i, o in enumerate(f.options)):
                 candidates.append(f)
     if not candidates:
+        assert failure is not None  # (without a failure the search is a candidate)
         raise failure
     won = max(candidates, key=lambda f: (f.ratio, -f.duration, f.simple))
     # (the search's proof, or its proof that nothing exists, covers the instant switch too)

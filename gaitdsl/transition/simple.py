@@ -43,7 +43,8 @@ def simple_switches(aA: GaitAnalysis, aB: GaitAnalysis, samples: int = 4096) -> 
         return _wrapped(d, joints[j].kind == "rotary")
 
     def worst(i: int, uu: np.ndarray) -> np.ndarray:
-        return np.max([np.abs(diff(i, j, uu)) for j in range(len(joints))], axis=0)
+        m: np.ndarray = np.max([np.abs(diff(i, j, uu)) for j in range(len(joints))], axis=0)
+        return m
 
     candidates: set[float] = set()
     constrained = False
@@ -121,6 +122,7 @@ def simple_found(aA: GaitAnalysis, aB: GaitAnalysis, phase: tuple[Fraction, Frac
     opts = [Option(o.kind, o.start - start, o.end - start, o.ratio) for o in opts]
     t_s -= start
     duration = max(o.end for o in opts)
+    assert isinstance(duration, Fraction)  # (seconds here, not search ticks)
     source_phase = (phi_a - t_s / TA) % 1
     target_phase = (phi_b - t_s / TB) % 1
     found = Found(A, B, TB, matched, source_phase, target_phase, opts, duration,

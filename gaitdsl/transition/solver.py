@@ -28,7 +28,10 @@ from ..rules import AllOf, AnyOf, Compare, Not, Rule
 
 if TYPE_CHECKING:
     from .enumeration import _Grid
-    from .problem import LegOption, _Problem
+    from .problem import Best, LegOption, _Problem
+
+# (OR-Tools ships no types: its model, literals and solver are Any here)
+Column = list[tuple[int, ...]]  # per leg, the indices of the options holding it down on one interval
 
 INT_LIMIT = 2 ** 61  # ticks the model may hold (CP-SAT works in int64; sums of two must not overflow)
 DETERMINISTIC_LIMIT = 60.0  # CP-SAT's deterministic time per step (reproducible, unlike wall time)
@@ -76,6 +79,7 @@ def _maximal_failing(p: _Problem) -> list[int]:
     cached = getattr(p, "_maximal_failing", None)
     if cached is None:
         lut = p.lut
+        assert lut is not None  # (a monotone margin rule comes with its stance table)
         n = p.n
         failing = np.nonzero(~lut)[0].tolist()
         fail = set(failing)
@@ -85,6 +89,8 @@ def _maximal_failing(p: _Problem) -> list[int]:
 
 
 class _Model:
+    pairs: list[tuple[Any, Any, int]]  # (z, x, the duration in ticks the two imply)
+
     def __init__(self, p: _Problem, opts: list[list[LegOption]], g: _Grid):
         cp = _cp_model()
         self.cp, self.p, self.opts, self.g = cp, p, opts, g
@@ -98,7 +104,7 @@ class _Model:
         self._span_constraints()
 
     # -- stance ---------------------------------------------------------------------------
-    def _columns(self):
+    def _columns(self) -> list[Column]:
         """Per distinct interval: per leg, the indices of the options holding it down there."""
         down = [(b != 0) for b in self.g.bits]  # [options, E] per leg
         stacked = np.concatenate(down, axis=0)
@@ -111,7 +117,7 @@ class _Model:
             out.append([tuple(np.nonzero(part)[0].tolist()) for part in np.split(col, cuts)])
         return out
 
-    def _leg_down(self, i: int, ks: tuple[int, ...]):
+    def _leg_down(self, i: int, ks: tuple[int, ...]) -> Any:
         """True, False or a literal: leg i is down (its option is one of ks)."""
         if not ks:
             return False
@@ -156,6 +162,7 @@ class _Model:
             fixed = sum(1 << i for i in range(n) if state[i] is True)
             free = [i for i in range(n) if state[i] is not True and state[i] is not False]
             allowed = []
+            assert p.lut is not None  # (a margin rule on this robot has its stance table: `available`)
             for bits in range(1 << len(free)):
                 mask = fixed | sum(1 << free[k] for k in range(len(free)) if bits >> k & 1)
                 if p.lut[mask]:
@@ -166,8 +173,8 @@ class _Model:
                 continue
             self.m.AddAllowedAssignments([state[i] for i in free], allowed)
 
-    def _count(self, rule: Compare, col):
-        const, lits = 0, []
+    def _count(self, rule: Compare, col: Column) -> tuple[int, list[Any]]:
+        const, lits = 0, []  # (lits: CP-SAT literals)
         for i in range(self.p.n):
             if rule.group_mask is not None and not rule.group_mask >> i & 1:
                 continue
@@ -180,7 +187,7 @@ class _Model:
 
     _NEG = {">=": "<", ">": "<=", "<=": ">", "<": ">=", "==": "!="}
 
-    def _linear(self, op: str, expr, rhs: int):
+    def _linear(self, op: str, expr: Any, rhs: int) -> Any:
         m = self.m
         return {">=": lambda: m.Add(expr >= rhs), ">": lambda: m.Add(expr > rhs),
                 "<=": lambda: m.Add(expr <= rhs), "<": lambda: m.Add(expr < rhs),
@@ -190,7 +197,7 @@ class _Model:
     def _exact(op: str, a: int, b: int) -> bool:
         return {">=": a >= b, ">": a > b, "<=": a <= b, "<": a < b, "==": a == b, "!=": a != b}[op]
 
-    def _require(self, rule: Rule, col) -> None:
+    def _require(self, rule: Rule, col: Column) -> None:
         if isinstance(rule, AllOf):
             for r in rule.items:
                 self._require(r, col)
@@ -210,7 +217,7 @@ class _Model:
         elif lit is not True:
             self.m.AddBoolOr([lit])
 
-    def _holds(self, rule: Rule, col):
+    def _holds(self, rule: Rule, col: Column) -> Any:
         """True, False or a literal equivalent to the rule on this interval."""
         m = self.m
         if isinstance(rule, Compare):
@@ -337,7 +344,7 @@ class _Model:
             if d >= cap:
                 self.m.AddBoolOr([z.Not(), x.Not()])
 
-    def solve(self):
+    def solve(self) -> tuple[Any, Any]:
         cp = self.cp
         solver = cp.CpSolver()
         solver.parameters.num_workers = 1  # deterministic
@@ -346,14 +353,14 @@ class _Model:
         status = solver.Solve(self.m)
         return solver, status
 
-    def hint(self, solver) -> None:
+    def hint(self, solver: Any) -> None:
         self.m.ClearHints()
         for row in self.x:
             for v in row:
                 self.m.AddHint(v, solver.Value(v))
 
 
-def solve_shift(p: _Problem, shift: int, best: tuple | None, opts: list[list[LegOption]], g: _Grid):
+def solve_shift(p: _Problem, shift: int, best: Best | None, opts: list[list[LegOption]], g: _Grid) -> Best | None:
     """Best (ratio, -duration, shift, options, start) at this shift, or None, exactly
     (`p.unproven` counts a step that ran out of its work limit)."""
     md = _Model(p, opts, g)

@@ -6,11 +6,15 @@ import os
 from fractions import Fraction
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..model import Robot
 from ..rules import Rule, rule_text
 from .problem import Found, fastest_period
 from .search import best_transition
+
+if TYPE_CHECKING:
+    from ..api import Result
 
 
 class UnwritableNumber(ValueError):
@@ -21,7 +25,8 @@ class UnwritableNumber(ValueError):
 
 @lru_cache(maxsize=4)
 def _ten_to(k: int) -> int:
-    return 10 ** k
+    n: int = 10 ** k
+    return n
 
 
 def exact_text(x: Fraction | int, tick: bool = False) -> str:
@@ -66,6 +71,7 @@ def exact_text(x: Fraction | int, tick: bool = False) -> str:
 def _import_path(gait_source: str, gait_file: Path | None, out_path: Path) -> str:
     if gait_source.startswith("@"):
         return gait_source
+    assert gait_file is not None  # (a gait not from the library has a file)
     rel = os.path.relpath(Path(gait_file).resolve(), out_path.resolve().parent)
     return Path(rel).as_posix()
 
@@ -164,14 +170,14 @@ def parse_order(spec: str | None, robot: Robot) -> list[list[int]] | None:
     return groups
 
 
-def _file_of(res, display: str) -> Path | None:
+def _file_of(res: Result, display: str) -> Path | None:
     for lf in res.checked.program.files.values():
         if lf.display == display:
             return Path(lf.key)
     return None
 
 
-def generate(res, a_name: str, b_name: str, out_path: Path, *, speed_match: bool, max_cycles: int,
+def generate(res: Result, a_name: str, b_name: str, out_path: Path, *, speed_match: bool, max_cycles: int,
              order: str | None, allow_pause: bool = True, name: str | None = None,
              rule: Rule | None = None) -> tuple[str, Found]:
     """Search A -> B and return the transition file's text (imports relative to out_path)."""
@@ -186,7 +192,7 @@ def generate(res, a_name: str, b_name: str, out_path: Path, *, speed_match: bool
     return transition_source(found, name or f"{a_name}_to_{b_name}", imports), found
 
 
-def recheck(text: str, out_path: Path):
+def recheck(text: str, out_path: Path) -> Result:
     """Check a generated transition with the independent checker, from where it will live."""
     import tempfile
 
