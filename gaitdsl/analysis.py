@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import TYPE_CHECKING, Any, ClassVar, Literal, Protocol
 
+from . import codes
 from .errors import Diagnostic, Span, diag
 from .model import Gait, Robot
 from .rules import Evaluator, rule_text
@@ -180,20 +181,20 @@ def analyse(gait: Gait) -> GaitAnalysis:
     if stance.violations:
         v = stance.violations[0]
         more = len(stance.violations) - 1
-        ds.append(diag("G320", f"gait {gait.name!r} is invalid: {v.reason} on "
+        ds.append(diag(codes.GAIT_INVALID, f"gait {gait.name!r} is invalid: {v.reason} on "
                        f"[{fmt_phase(v.start)}, {fmt_phase(v.end)}) with legs {legs_text(robot, v.mask)} down"
                        + (f" (and {more} more interval{'s' * (more > 1)})" if more else ""),
                        _rule_site(gait),
                        f"the rule is `{stance.rule}`; change offsets or duties, or the rule"))
     if all(d == 0 for d in gait.duties):
-        ds.append(diag("G331", f"gait {gait.name!r} never puts a foot down", gait.span))
+        ds.append(diag(codes.NEVER_TOUCHES_GROUND, f"gait {gait.name!r} never puts a foot down", gait.span))
     g = out.ground_speeds
     if g:
         mean = sum(g) / len(g)
         if mean != 0 and (max(g) - min(g)) / abs(mean) > SPEED_MISMATCH:
             fast = robot.legs[g.index(max(g))].id
             slow = robot.legs[g.index(min(g))].id
-            ds.append(diag("G330", f"legs push at different ground speeds in gait {gait.name!r}: "
+            ds.append(diag(codes.GROUND_SPEED_MISMATCH, f"legs push at different ground speeds in gait {gait.name!r}: "
                            f"leg {fast} at {float(max(g)):.4g} m/s, leg {slow} at {float(min(g)):.4g} m/s "
                            f"({float((max(g) - min(g)) / abs(mean)) * 100:.3g} % apart); they will slip",
                            gait.span, "make stride ∝ duty (γ = τ f / δ, paper eq. 9)"))
@@ -226,13 +227,13 @@ def analyse(gait: Gait) -> GaitAnalysis:
                 speed = c.max_rate() * f
                 if speed > joint.max_speed * (1 + 1e-12):
                     need = c.max_rate() / joint.max_speed
-                    problem("G310", leg, joint, f"reaches {speed:.4g} rad/s; its max speed is "
+                    problem(codes.JOINT_TOO_FAST, leg, joint, f"reaches {speed:.4g} rad/s; its max speed is "
                             f"{joint.max_speed:.4g} rad/s", shape.span,
                             f"a period of at least {need:.4g} s keeps this shape within the limit")
             if joint.kind == "limited" and joint.lower is not None:
                 lo, hi = c.angle_range()
                 if lo < joint.lower - 1e-12 or hi > joint.upper + 1e-12:
-                    problem("G311", leg, joint, f"moves over [{math.degrees(lo):.4g}°, {math.degrees(hi):.4g}°], "
+                    problem(codes.JOINT_OUT_OF_RANGE, leg, joint, f"moves over [{math.degrees(lo):.4g}°, {math.degrees(hi):.4g}°], "
                             f"outside its range [{math.degrees(joint.lower):.4g}°, {math.degrees(joint.upper):.4g}°]",
                             shape.span, "cubic keyframes can overshoot between keyframes; add keyframes or use linear")
         curves.append(row)

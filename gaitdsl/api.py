@@ -13,11 +13,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, cast
 
+from . import codes
 from .analysis import Analysis, GaitAnalysis, analyse
 from .check import Checked, build
 from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, SampledTable
 from .errors import Diagnostic, diag
-from .loader import UsageError, load as load_files
+from .loader import UsageError
+from .loader import load as load_files
 from .model import Robot
 from .rules import Rule
 
@@ -123,7 +125,7 @@ def table_of(res: Result, name: str, samples: int = DEFAULT_SAMPLES) -> SampledT
 # still writes nothing); with all five formats that is about 200 bytes per table value.
 MAX_TABLE_VALUES = 2_000_000  # per table (samples x legs x joints)
 
-INVALIDITY = ("G320", "G407")  # what --allow-invalid lets through
+INVALIDITY = (codes.GAIT_INVALID, codes.TRANSITION_INVALID)  # what --allow-invalid lets through
 
 
 def blocking_errors(res: Result, allow_invalid: bool) -> list[Diagnostic]:
@@ -227,12 +229,12 @@ def rule_from_text(text: str, robot: Robot, *, source: str = RULE_SOURCE) -> tup
         return diag(d.code, message or d.message, span, hint or d.hint, (*d.notes, note))
 
     if not text.strip():
-        return None, [located(diag("G102", "the rule is empty", None, _RULE_HINT))]
+        return None, [located(diag(codes.UNEXPECTED_TOKEN, "the rule is empty", None, _RULE_HINT))]
     for i, ch in enumerate(text):  # a brace would end the synthetic declaration early
         if ch in "{}":
             line = text.count("\n", 0, i) + 1
             column = i - (text.rfind("\n", 0, i) + 1) + 1
-            return None, [diag("G101", f"unexpected character {ch!r} in a rule",
+            return None, [diag(codes.UNEXPECTED_CHARACTER, f"unexpected character {ch!r} in a rule",
                                Span(source, line, column, line, column + 1), _RULE_HINT, (note,))]
     try:
         module = parse_text(_RULE_PREFIX + text + "\n}\n", source)
@@ -250,7 +252,7 @@ def rule_from_text(text: str, robot: Robot, *, source: str = RULE_SOURCE) -> tup
         return None, out
     items = module.decls[0].items
     if len(items) > 1:  # `stance >= 3 leg 7`: more robot items after the rule
-        return None, [located(diag("G102", "unexpected words after the rule", items[1].span,
+        return None, [located(diag(codes.UNEXPECTED_TOKEN, "unexpected words after the rule", items[1].span,
                                    "give one rule; join several with `and` or `or`"))]
     b = Builder(Program())
     missing_at = [leg.id for leg in robot.legs if leg.position is None]

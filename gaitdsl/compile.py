@@ -12,8 +12,8 @@ and periodic. A table that fails verification is a bug in gaitc, never silently 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
+from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np

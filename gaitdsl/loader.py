@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from . import ast
+from . import ast, codes
 from .errors import Collector, GaitError, Span
 from .parse import parse_text
 from .resources import bundled_names, library_root, resolve_bundled
@@ -138,7 +138,7 @@ def _read(path: Path, display: str, where: Span | None, col: Collector) -> str |
     try:
         size = path.stat().st_size
         if size > MAX_FILE_BYTES:
-            col.add("G501", f"{display} is {size} bytes; the limit is {MAX_FILE_BYTES}", where,
+            col.add(codes.FILE_TOO_LARGE, f"{display} is {size} bytes; the limit is {MAX_FILE_BYTES}", where,
                     "split the file; gait files are small")
             return None
         data = path.read_bytes()
@@ -151,10 +151,10 @@ def _read(path: Path, display: str, where: Span | None, col: Collector) -> str |
                 hint = (f"import one file of the library, e.g. `import \"{files[0]}\"` ({display} has "
                         + ", ".join(f[len(display.strip('/')) + 1:] for f in files[:12])
                         + (" …" if len(files) > 12 else "") + ")")
-        col.add("G106", f"{display} is a folder, not a .gait file", where, hint)
+        col.add(codes.UNREADABLE_FILE, f"{display} is a folder, not a .gait file", where, hint)
         return None
     except OSError as e:
-        col.add("G106", f"cannot read {display}: {e.strerror}", where, "check the file's permissions")
+        col.add(codes.UNREADABLE_FILE, f"cannot read {display}: {e.strerror}", where, "check the file's permissions")
         return None
     try:
         return data.decode("utf-8")
@@ -162,7 +162,7 @@ def _read(path: Path, display: str, where: Span | None, col: Collector) -> str |
         before = data[: e.start].decode("utf-8", "replace")
         line = before.count("\n") + 1
         column = len(before) - (before.rfind("\n") + 1) + 1
-        col.add("G104", f"{display} is not valid UTF-8 (byte 0x{data[e.start]:02x})",
+        col.add(codes.NOT_UTF8, f"{display} is not valid UTF-8 (byte 0x{data[e.start]:02x})",
                 Span(display, line, column, line, column + 1), "save the file as UTF-8")
         return None
 
@@ -171,13 +171,13 @@ def _load_file(prog: Program, path: Path, display: str, stack: list[str], where:
     try:
         key = str(path.resolve())
     except (OSError, RuntimeError, ValueError) as e:  # a name too long, a symlink loop, a NUL byte
-        prog.diagnostics.add("G106", f"cannot read {display}: {getattr(e, 'strerror', None) or e}",
+        prog.diagnostics.add(codes.UNREADABLE_FILE, f"cannot read {display}: {getattr(e, 'strerror', None) or e}",
                              where or Span(display, 1, 1, 1, 1), "check the path")
         return None
     if key in prog.files:
         return key
     if len(stack) >= MAX_IMPORT_DEPTH:
-        prog.diagnostics.add("G503", f"imports nested deeper than {MAX_IMPORT_DEPTH} files", where,
+        prog.diagnostics.add(codes.IMPORTS_TOO_DEEP, f"imports nested deeper than {MAX_IMPORT_DEPTH} files", where,
                              "import the files you need directly instead of through a long chain")
         return None
     text = _read(path, display, where, prog.diagnostics)
@@ -194,24 +194,24 @@ def _load_file(prog: Program, path: Path, display: str, stack: list[str], where:
     for imp in lf.module.imports:
         target, tdisplay = _resolve_import(imp.path, path, display)
         if target is None:
-            prog.diagnostics.add("G212", f"no bundled library {imp.path.split('/')[0]!r}", imp.span,
+            prog.diagnostics.add(codes.UNKNOWN_LIBRARY, f"no bundled library {imp.path.split('/')[0]!r}", imp.span,
                                  "bundled: " + ", ".join("@" + n for n in bundled_names()))
             continue
         try:
             tkey = str(target.resolve())
             exists = target.exists()
         except (OSError, RuntimeError, ValueError) as e:  # a name too long, a symlink loop, a NUL byte
-            prog.diagnostics.add("G201", f"imported file not found: {imp.path[:200]}", imp.span,
+            prog.diagnostics.add(codes.IMPORT_NOT_FOUND, f"imported file not found: {imp.path[:200]}", imp.span,
                                  f"the path cannot be used: {getattr(e, 'strerror', None) or e}")
             continue
         if tkey == key or tkey in stack:
             chain = [prog.files[k].display for k in stack[stack.index(tkey):]] if tkey in stack else []
             cycle = " -> ".join(chain + [display, tdisplay])
-            prog.diagnostics.add("G202", f"import cycle: {cycle}", imp.span,
+            prog.diagnostics.add(codes.IMPORT_CYCLE, f"import cycle: {cycle}", imp.span,
                                  "remove one of the imports; shared declarations can live in a third file")
             continue
         if not exists:
-            prog.diagnostics.add("G201", f"imported file not found: {imp.path}", imp.span,
+            prog.diagnostics.add(codes.IMPORT_NOT_FOUND, f"imported file not found: {imp.path}", imp.span,
                                  _not_found_hint(imp.path, target, tdisplay))
             continue
         dep = _load_file(prog, target, tdisplay, stack + [key], imp.span)

@@ -19,7 +19,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from lark.lark import PostLex
 from lark.tree import Meta
 
-from . import ast
+from . import ast, codes
 from .errors import Diagnostic, GaitError, Span, diag
 from .resources import grammar_file
 
@@ -215,13 +215,13 @@ class _ToAst(Transformer_NonRecursive):
     def _declared(self, name: ast.Name, at: tuple[int, int] | None = None) -> ast.Name:
         """A name being declared: keywords are refused here (SPEC §2)."""
         if name.text in keywords():
-            self._error(at or _start(name.span), "G211", f"`{name.text}` is a keyword and cannot be used as a name",
+            self._error(at or _start(name.span), codes.KEYWORD_AS_NAME, f"`{name.text}` is a keyword and cannot be used as a name",
                         name.span, f"choose another name, e.g. `{name.text}_1`")
         return name
 
     def _range_error(self, at: tuple[int, int], text: str, span: Span) -> None:
         shown = text if len(text) <= 40 else f"{text[:20]}…{text[-10:]}"
-        self._error(at, "G105", f"number {shown} is out of range", span,
+        self._error(at, codes.NUMBER_OUT_OF_RANGE, f"number {shown} is out of range", span,
                     "numbers are 0 or between 1e-100 and 1e15 in magnitude")
 
     def _decimal(self, at: tuple[int, int], tok: Token, fraction_part: bool = False) -> Fraction | None:
@@ -237,7 +237,7 @@ class _ToAst(Transformer_NonRecursive):
             # Fraction would read as 5 and 0.63: refuse them rather than guess.
             i = next(i for i, ch in enumerate(text) if not ch.isascii())
             where = Span(self.file, tok.line, tok.column + i, tok.line, tok.column + i + 1)
-            self._error(at, "G101", f"unexpected character {text[i]!r} in number {text}", where,
+            self._error(at, codes.UNEXPECTED_CHARACTER, f"unexpected character {text[i]!r} in number {text}", where,
                         "write numbers with the digits 0-9")
             return None
         mantissa, _, exponent = text.lower().partition("e")
@@ -248,7 +248,7 @@ class _ToAst(Transformer_NonRecursive):
                     "that many in each part)" if whole else
                     f"write a decimal with at most {MAX_DIGITS} digits (use an exponent: 1.5e-9), or an exact "
                     f"fraction of whole numbers `p/q` (up to {MAX_WHOLE_DIGITS} digits each)")
-            self._error(at, "G105", f"number {text[:20]}… has {digits} digits", self._sp(tok), hint)
+            self._error(at, codes.NUMBER_OUT_OF_RANGE, f"number {text[:20]}… has {digits} digits", self._sp(tok), hint)
             return None
         if exponent and (len(exponent.lstrip("+-").lstrip("0")) > 6 or abs(int(exponent)) > MAX_EXPONENT):
             self._range_error(at, text, self._sp(tok))
@@ -269,7 +269,7 @@ class _ToAst(Transformer_NonRecursive):
             d = self._decimal(at, bottom, fraction_part=True)
             text = f"{top}/{bottom}"
             if d == 0:
-                self._error(at, "G316", f"{text} divides by zero", lit.span, "a fraction's denominator must not be 0")
+                self._error(at, codes.DIVISION_BY_ZERO, f"{text} divides by zero", lit.span, "a fraction's denominator must not be 0")
             elif value is not None and d is not None:
                 value = value / d
                 lowest = 0 if tick and _whole(top) and _whole(bottom) else MIN_MAGNITUDE
@@ -308,7 +308,7 @@ class _ToAst(Transformer_NonRecursive):
 
     def too_deep(self, meta: Meta) -> ast.Always:
         s = self._sp(meta)
-        self._error(_start(s), "G504", f"rule nested deeper than {MAX_RULE_DEPTH} levels", s,
+        self._error(_start(s), codes.NESTING_TOO_DEEP, f"rule nested deeper than {MAX_RULE_DEPTH} levels", s,
                     "simplify the rule: `not not R` is R, and parentheses around a comparison are not needed")
         return ast.Always(s)
 
@@ -545,7 +545,7 @@ def _glued_diagnostic(pos: int, keyword: str, text: str, file: str) -> Diagnosti
         hint = f"did you mean `{close[0]}`?"
     else:
         hint = f"`{keyword}` is a keyword; keywords are separate words"
-    return diag("G102", f"unexpected word `{word}`", span, hint)
+    return diag(codes.UNEXPECTED_TOKEN, f"unexpected word `{word}`", span, hint)
 
 
 def _glued_before(pos: int, text: str, file: str) -> Diagnostic | None:
@@ -639,7 +639,7 @@ def _unknown_shape_kind(text: str, pos: int, file: str) -> Diagnostic | None:
     else:
         hint = ("write `buehler(sweep 40 deg, center 0 deg)` (rotary joints) or `keyframes linear "
                 "{ stance 0: ANGLE … }`; a plain name refers to a `shape NAME = …` declaration")
-    return diag("G102", f"unknown shape kind `{word}`; shapes are `buehler(…)` or `keyframes …`", span, hint)
+    return diag(codes.UNEXPECTED_TOKEN, f"unknown shape kind `{word}`; shapes are `buehler(…)` or `keyframes …`", span, hint)
 
 
 def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
@@ -649,7 +649,7 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
         span = Span(file, line, col, line, col + 1)
         allowed = set(e.allowed or ())
         if ch == '"':
-            return diag("G102", "unterminated or misplaced string", span,
+            return diag(codes.UNEXPECTED_TOKEN, "unterminated or misplaced string", span,
                         "strings are written in double quotes on one line")
         pos = e.pos_in_stream
         glued = _glued_before(pos, text, file)
@@ -660,10 +660,10 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
             w = word.group(0)
             span = Span(file, line, col, line, col + len(w))
             if w.lower() in ("nan", "inf", "infinity"):
-                return diag("G105", f"`{w}` is not a number gaitc accepts", span, _hint(allowed, w))
-            return diag("G102", f"unexpected word `{w}`", span, _hint(allowed, w))
+                return diag(codes.NUMBER_OUT_OF_RANGE, f"`{w}` is not a number gaitc accepts", span, _hint(allowed, w))
+            return diag(codes.UNEXPECTED_TOKEN, f"unexpected word `{w}`", span, _hint(allowed, w))
         # the lexer's `allowed` is every terminal of the language: too long to be useful
-        return diag("G101", f"unexpected character {ch!r}", span,
+        return diag(codes.UNEXPECTED_CHARACTER, f"unexpected character {ch!r}", span,
                     _hint(allowed, ch) or "see the language reference in docs/language.md")
     if isinstance(e, UnexpectedEOF) or (isinstance(e, UnexpectedToken) and e.token.type == "$END"):
         # point just past the last token (not past trailing comments and blank lines)
@@ -677,7 +677,7 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
         opened = _unclosed_brace(text)
         hint = (f"the `{{` at line {opened[0]}, column {opened[1]} is never closed: add `}}`" if opened
                 else "the file ends in the middle of a declaration")
-        return diag("G103", "unexpected end of file" + (f"; expected {', '.join(exp)}" if exp else ""),
+        return diag(codes.UNEXPECTED_EOF, "unexpected end of file" + (f"; expected {', '.join(exp)}" if exp else ""),
                     span, hint)
     assert isinstance(e, UnexpectedToken)
     tok = e.token
@@ -690,9 +690,9 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
         if glued is not None:
             return glued
     if got.lower() in ("nan", "inf", "infinity") and "NUM" in expected:
-        return diag("G105", f"`{got}` is not a number gaitc accepts", span, _hint(expected, got))
+        return diag(codes.NUMBER_OUT_OF_RANGE, f"`{got}` is not a number gaitc accepts", span, _hint(expected, got))
     if got in keywords() and ("NAME" in expected or "LEG_INT" in expected):
-        return diag("G211", f"`{got}` is a keyword and cannot be used as a name", span,
+        return diag(codes.KEYWORD_AS_NAME, f"`{got}` is a keyword and cannot be used as a name", span,
                     "choose another name, e.g. `" + got + "_1`")
     if tok.start_pos is not None and (got in ("(", "{") or tok.type == "INTERP"):
         unknown = _unknown_shape_kind(text, tok.start_pos, file)
@@ -716,4 +716,4 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
             suggestion = f"did you mean `{close[0]}`?"
         if suggestion:
             hint = suggestion + (f" ({hint})" if hint else "")
-    return diag("G102", msg, span, hint)
+    return diag(codes.UNEXPECTED_TOKEN, msg, span, hint)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+from . import codes
 from .analysis import GaitAnalysis, StanceAnalysis
 from .model import Robot
 
@@ -152,7 +153,7 @@ def gait_text(a: GaitAnalysis) -> str:
 
 def gait_summary_line(a: GaitAnalysis) -> str:
     s = a.stance
-    joint_errors = [d for d in a.diagnostics if d.severity == "error" and d.code != "G320"]
+    joint_errors = [d for d in a.diagnostics if d.severity == "error" and d.code != codes.GAIT_INVALID]
     verdict = verdict_text(s)
     if joint_errors and s.valid:
         verdict = "joint errors"

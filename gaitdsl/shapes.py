@@ -15,6 +15,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from . import codes
 from .model import Joint, Shape
 
 TWO_PI = 2 * math.pi
@@ -151,10 +152,10 @@ def build_curve(shape: Shape, duty: Fraction, joint: Joint) -> Curve:
     d = float(duty)
     if shape.kind == "buehler":
         if joint.kind != "rotary":
-            raise ShapeProblem("G308", f"buehler() needs a rotary joint; {joint.name!r} is limited",
+            raise ShapeProblem(codes.SHAPE_NOT_USABLE, f"buehler() needs a rotary joint; {joint.name!r} is limited",
                                "use keyframes for a limited joint")
         if not 0 < duty < 1:
-            raise ShapeProblem("G308", f"buehler() needs 0 < duty < 1, got duty {float(duty):g}",
+            raise ShapeProblem(codes.SHAPE_NOT_USABLE, f"buehler() needs 0 < duty < 1, got duty {float(duty):g}",
                                "a clock needs both a stance and a flight part")
         S, C = shape.sweep, shape.center
         assert S is not None and C is not None  # (check gives every buehler() both)
@@ -178,7 +179,7 @@ def build_curve(shape: Shape, duty: Fraction, joint: Joint) -> Curve:
                 continue
             u = float(duty + U * (1 - duty))
         if u in knots and abs(knots[u] - angle) > CLOSE_TOL:
-            raise ShapeProblem("G309", f"the shape jumps at liftoff: stance 1 is {knots[u]:.6g} rad "
+            raise ShapeProblem(codes.BAD_KEYFRAMES, f"the shape jumps at liftoff: stance 1 is {knots[u]:.6g} rad "
                                f"but flight 0 is {angle:.6g} rad",
                                "give the same angle, or only one of the two keyframes")
         knots[u] = angle
@@ -186,12 +187,12 @@ def build_curve(shape: Shape, duty: Fraction, joint: Joint) -> Curve:
         expect = closing - slope
         if 0.0 in knots and abs(knots[0.0] - expect) > CLOSE_TOL:
             what = "one revolution more than stance 0" if slope else "stance 0"
-            raise ShapeProblem("G309", f"the shape does not close: {closing_key} is {closing:.6g} rad, "
+            raise ShapeProblem(codes.BAD_KEYFRAMES, f"the shape does not close: {closing_key} is {closing:.6g} rad, "
                                f"but it must equal {what} ({knots[0.0] + slope:.6g} rad)",
                                "the end of flight joins the start of the next stance")
         knots.setdefault(0.0, expect)
     if not knots:
-        raise ShapeProblem("G309", "keyframes give no point for this leg",
+        raise ShapeProblem(codes.BAD_KEYFRAMES, "keyframes give no point for this leg",
                            "add at least one `stance U: ANGLE` or `flight U: ANGLE`")
     us = sorted(knots)
     rs = [knots[u] - slope * u for u in us]

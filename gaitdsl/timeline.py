@@ -22,11 +22,21 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
+from . import codes
 from .analysis import GaitAnalysis, StanceAnalysis, analyse_intervals
 from .compile import SampledTable, TableError
 from .errors import Diagnostic, Span, diag
 from .model import Gait, LegSwitch, Robot, Transition
-from .report import SCHEMA_VERSION, legs_of, num, stance_json, stance_range, stance_table_text, validity_json, verdict_text
+from .report import (
+    SCHEMA_VERSION,
+    legs_of,
+    num,
+    stance_json,
+    stance_range,
+    stance_table_text,
+    validity_json,
+    verdict_text,
+)
 from .stance import Interval, merge_pieces, stance_in_time, sweep
 
 MATCH_TOLERANCE = Fraction(1, 1000)  # s: a written instant matches an event within 1 ms
@@ -184,13 +194,13 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
         if sw.kind in ("flight", "lift"):
             dA, dB = A.duties[i], B.duties[i]
             if sw.kind == "flight" and dB == 0:
-                ds.append(diag("G402", f"leg {leg} never touches down in {B.name!r} (duty 0), so it cannot touch down "
+                ds.append(diag(codes.NOT_A_TOUCHDOWN, f"leg {leg} never touches down in {B.name!r} (duty 0), so it cannot touch down "
                                f"at {float(t2):.6g} s", sw.span,
                                f"write `leg {leg} lift {_t(t1)} -> T2`: it lifts off and joins {B.name!r}'s flight at "
                                "T2, the start of its cycle there"))
                 continue
             if sw.kind == "lift" and dB != 0:
-                ds.append(diag("G402", f"`lift` is for a leg the target gait never lands, but {B.name!r} lands leg "
+                ds.append(diag(codes.NOT_A_TOUCHDOWN, f"`lift` is for a leg the target gait never lands, but {B.name!r} lands leg "
                                f"{leg} (duty {float(dB):g})", sw.span,
                                f"write `leg {leg} flight LIFTOFF -> TOUCHDOWN`"))
                 continue
@@ -198,7 +208,7 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
             # lands leaves A's flight at the start of its cycle (phase = its offset)
             lift = t1 if dA == 1 else nearest_event(t1, a0, TA, A.offsets[i] + dA)
             if abs(lift - t1) > MATCH_TOLERANCE:
-                ds.append(diag("G401", f"leg {leg} lifts off at {float(t1):.6g} s, but in {A.name!r} it lifts off "
+                ds.append(diag(codes.NOT_A_LIFTOFF, f"leg {leg} lifts off at {float(t1):.6g} s, but in {A.name!r} it lifts off "
                                f"at {float(lift):.6g} s (nearest)", sw.span,
                                f"liftoffs of leg {leg} are {float(A.duties[i] * TA):.6g} s after its touchdowns, "
                                f"every {float(TA):.6g} s"))
@@ -207,28 +217,28 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
             # the start of the leg's B cycle
             td = t2 if dB == 1 else nearest_event(t2, b0, TB, B.offsets[i])
             if abs(td - t2) > MATCH_TOLERANCE:
-                ds.append(diag("G402", f"leg {leg} touches down at {float(t2):.6g} s, but in {B.name!r} it touches "
+                ds.append(diag(codes.NOT_A_TOUCHDOWN, f"leg {leg} touches down at {float(t2):.6g} s, but in {B.name!r} it touches "
                                f"down at {float(td):.6g} s (nearest)", sw.span,
                                f"touchdowns of leg {leg} in {B.name!r} come every {float(TB):.6g} s"))
                 continue
             if td < lift:
-                ds.append(diag("G410", f"leg {leg} touches down ({float(td):.6g} s) before it lifts off "
+                ds.append(diag(codes.TOUCHDOWN_BEFORE_LIFTOFF, f"leg {leg} touches down ({float(td):.6g} s) before it lifts off "
                                f"({float(lift):.6g} s)", sw.span))
                 continue
             floor, whose = flight_floor(A, B, TA, TB, i, sw.kind)
             if td - lift < floor - MATCH_TOLERANCE:
-                ds.append(diag("G414", f"leg {leg}'s flight lasts {float(td - lift):.6g} s, shorter than its floor "
+                ds.append(diag(codes.FLIGHT_TOO_SHORT, f"leg {leg}'s flight lasts {float(td - lift):.6g} s, shorter than its floor "
                                f"{float(floor):.6g} s ({whose})", sw.span,
                                f"give it at least {float(floor):.6g} s (docs/language.md §8.1)"))
                 continue
             snapped.append(LegSwitch(leg=i, kind=sw.kind, start=lift, end=td, span=sw.span))
         else:
             if not in_gait_stance(A, i, a0, TA, t1, closed=True):
-                ds.append(diag("G405", f"leg {leg} is not in stance in {A.name!r} at {float(t1):.6g} s, so it "
+                ds.append(diag(codes.PAUSE_DOES_NOT_JOIN, f"leg {leg} is not in stance in {A.name!r} at {float(t1):.6g} s, so it "
                                "cannot pause there", sw.span, "a pause starts while the leg is in stance"))
                 continue
             if not in_gait_stance(B, i, b0, TB, t2):
-                ds.append(diag("G405", f"leg {leg} is not in stance in {B.name!r} at {float(t2):.6g} s, so the "
+                ds.append(diag(codes.PAUSE_DOES_NOT_JOIN, f"leg {leg} is not in stance in {B.name!r} at {float(t2):.6g} s, so the "
                                "pause cannot end there", sw.span, "a pause ends inside the target gait's stance"))
                 continue
             snapped.append(LegSwitch(leg=i, kind="pause", start=t1, end=t2, span=sw.span))
@@ -237,11 +247,11 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
     last = max(s.end for s in snapped)
     longest = max(t.end, last)
     if longest / min(TA, TB) > MAX_CYCLES:
-        ds.append(diag("G505", f"the transition lasts {float(longest):.4g} s, over {MAX_CYCLES} cycles of its gaits",
+        ds.append(diag(codes.TRANSITION_TOO_LONG, f"the transition lasts {float(longest):.4g} s, over {MAX_CYCLES} cycles of its gaits",
                        t.span, "a transition lasts a few cycles; check the units of its times"))
         return TransitionAnalysis(t, aA, aB, snapped, None, t.end, [], ds)
     if t.end < last - MATCH_TOLERANCE:
-        ds.append(diag("G406", f"end {float(t.end):.6g} s is before the last switch ({float(last):.6g} s)",
+        ds.append(diag(codes.END_BEFORE_LAST_SWITCH, f"end {float(t.end):.6g} s is before the last switch ({float(last):.6g} s)",
                        t.span, f"write `end {float(last):.6g} s` or later"))
         return TransitionAnalysis(t, aA, aB, snapped, None, t.end, [], ds)
     end = max(t.end, last)
@@ -263,7 +273,7 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
     if stance is not None and stance.violations:
         v = stance.violations[0]
         more = len(stance.violations) - 1
-        ds.append(diag("G407", f"transition {t.name!r} is invalid: {v.reason} on [{float(v.start):.6g} s, "
+        ds.append(diag(codes.TRANSITION_INVALID, f"transition {t.name!r} is invalid: {v.reason} on [{float(v.start):.6g} s, "
                        f"{float(v.end):.6g} s) with legs {{{', '.join(legs_of(robot, v.mask))}}} down"
                        + (f" (and {more} more)" if more else ""), t.span,
                        f"the rule is `{stance.rule}`"))
@@ -383,7 +393,7 @@ def _check_flight_speeds(ta: TransitionAnalysis) -> None:
             peak = plan.profiles[j].peak_rate / length if length > 0 else math.inf
             if peak > joint.max_speed * (1 + 1e-9):
                 ta.diagnostics.append(diag(
-                    "G409", f"leg {robot.legs[s.leg].id}'s retimed flight reaches {peak:.4g} rad/s on joint "
+                    codes.FLIGHT_TOO_FAST, f"leg {robot.legs[s.leg].id}'s retimed flight reaches {peak:.4g} rad/s on joint "
                     f"{joint.name}; its max speed is {joint.max_speed:.4g} rad/s", s.span or ta.span,
                     "give the flight more time (a later touchdown)"))
 
@@ -414,7 +424,7 @@ def _check_flight_joins(ta: TransitionAnalysis) -> None:
             for where, gap, x, y in gaps:
                 if gap > JOIN_TOLERANCE:
                     ta.diagnostics.append(diag(
-                        "G414", f"leg {robot.legs[s.leg].id}'s {s.kind} jumps {math.degrees(gap):.4g}° on joint "
+                        codes.FLIGHT_TOO_SHORT, f"leg {robot.legs[s.leg].id}'s {s.kind} jumps {math.degrees(gap):.4g}° on joint "
                         f"{joint.name} {where} ({math.degrees(x):.4g}° to {math.degrees(y):.4g}°)",
                         s.span or ta.span,
                         "a flight starts at a liftoff and ends at a touchdown of the gaits, where the angles meet; "
@@ -434,7 +444,7 @@ def _check_target_speed(ta: TransitionAnalysis) -> None:
         peak = max(ta.target.curves[i][j].max_rate() for i in range(len(robot.legs))) / float(TB)
         if peak > joint.max_speed * (1 + 1e-9):
             ta.diagnostics.append(diag(
-                "G413", f"at the target period {float(TB):.4g} s, {B.name!r} drives joint {joint.name} at "
+                codes.TARGET_TOO_FAST, f"at the target period {float(TB):.4g} s, {B.name!r} drives joint {joint.name} at "
                 f"{peak:.4g} rad/s; its max speed is {joint.max_speed:.4g} rad/s", ta.span,
                 f"a target period of at least {float(TB) * peak / joint.max_speed:.4g} s keeps it within the limit"))
 
@@ -454,7 +464,7 @@ def _check_pause_angles(ta: TransitionAnalysis) -> None:
             tol = abs(v_b[0]) * float(MATCH_TOLERANCE) + 1e-6
             if gap > tol:
                 ta.diagnostics.append(diag(
-                    "G405", f"leg {robot.legs[s.leg].id} pauses at {math.degrees(held):.4g}° on joint {joint.name}, "
+                    codes.PAUSE_DOES_NOT_JOIN, f"leg {robot.legs[s.leg].id} pauses at {math.degrees(held):.4g}° on joint {joint.name}, "
                     f"but {B.name!r} has it at {math.degrees(th_b[0] + plan.b_shift[j]):.4g}° at "
                     f"{float(s.end):.6g} s", s.span or ta.span,
                     "end the pause when the target gait's stance reaches the held angle"))

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 import gaitdsl
-from gaitdsl.errors import CODES, FIXES, errors_markdown
+from gaitdsl.errors import CODES, errors_markdown
 
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 
@@ -19,10 +19,9 @@ def test_errors_md_is_generated_from_the_registry():
 
 
 def test_every_code_has_a_fix_and_an_example():
-    assert set(FIXES) == set(CODES)
     for code, c in CODES.items():
         assert re.fullmatch(r"G[1-5]\d\d", code)
-        assert c.title and c.example and FIXES[code].strip()
+        assert c.title and c.example and c.fix.strip() and c == code
         assert f"### {code}" in errors_markdown()
 
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import cast
 
-from .. import ast
+from .. import ast, codes
 from .. import rules as R
 from ..errors import Collector, Span
 from ..model import Gait, Robot, Shape
@@ -76,13 +76,13 @@ def gait(ctx: Context, d: ast.GaitDecl) -> Gait | None:
     for s in d.settings:
         _setting(ctx, parts, s, key)
     if parts.period is None and not parts.set_anywhere("period"):
-        col.add("G307", f"gait {d.name.text!r} has no period", d.name.span, "add `period 0.5 s` or `frequency 2 Hz`")
+        col.add(codes.MISSING_SETTING, f"gait {d.name.text!r} has no period", d.name.span, "add `period 0.5 s` or `frequency 2 Hz`")
     final = {k: _final_vector(col, d.name, parts, k) for k in VECTORS}
     shape_table = _shape_table(col, d.name, parts, final["duty"])
     if final["duty"] is not None:
         keyframes_in_range(ctx, d.name.text, robot, shape_table, final["duty"])
     if len(d.rules) > 1:
-        col.add("G306", "`valid when` is set twice", d.rules[1].span, "combine the rules with `and`")
+        col.add(codes.SET_TWICE, "`valid when` is set twice", d.rules[1].span, "combine the rules with `and`")
     rule, rule_span = override(col, d.rules, robot)
     if len(col.errors) > n0:
         return None
@@ -101,7 +101,7 @@ def _setting(ctx: Context, parts: _Parts, s: ast.GaitSetting, key: str) -> None:
     leg_index = None
     if s.leg is not None:
         if s.leg.text not in parts.ids:
-            col.add("G205", f"robot {parts.robot.name!r} has no leg {s.leg.text!r}", s.leg.span,
+            col.add(codes.UNKNOWN_LEG, f"robot {parts.robot.name!r} has no leg {s.leg.text!r}", s.leg.span,
                     did_you_mean(s.leg.text, parts.ids, "legs: "))
             return
         leg_index = parts.ids.index(s.leg.text)
@@ -125,11 +125,11 @@ def _duplicate(col: Collector, parts: _Parts, s: ast.GaitSetting) -> bool:
         return False
     for_leg = f" for leg {s.leg.text}" if s.leg else ""
     if first.key != s.key:  # period and frequency
-        col.add("G306", f"`{s.key}` and `{first.key}` set the same thing (`{first.key}` is at line "
+        col.add(codes.SET_TWICE, f"`{s.key}` and `{first.key}` set the same thing (`{first.key}` is at line "
                 f"{first.span.line})" + for_leg, s.span, "give either the period or the frequency, not both")
     else:
         what = s.key if s.joint is None else f"shape {s.joint.text}"
-        col.add("G306", f"{what} is set twice" + for_leg + f" (first at line {first.span.line})", s.span,
+        col.add(codes.SET_TWICE, f"{what} is set twice" + for_leg + f" (first at line {first.span.line})", s.span,
                 "remove one of the two lines")
     return True
 
@@ -139,7 +139,7 @@ def _period(col: Collector, parts: _Parts, key: str, value: ast.Values) -> None:
     if v is None:
         return
     if v <= 0:
-        col.add("G313", f"{key} must be positive", value.span, "write e.g. `period 0.5 s` or `frequency 2 Hz`")
+        col.add(codes.NON_POSITIVE_PERIOD, f"{key} must be positive", value.span, "write e.g. `period 0.5 s` or `frequency 2 Hz`")
         return
     parts.period = v if key == "period" else 1 / v
 
@@ -154,12 +154,12 @@ def _vector(col: Collector, parts: _Parts, key: str, value: ast.Values, leg_inde
     n = len(parts.ids)
     if leg_index is not None:
         if len(vals) != 1:
-            col.add("G301", f"leg {parts.ids[leg_index]} {key} takes one value, got {len(vals)}", value.span,
+            col.add(codes.WRONG_VALUE_COUNT, f"leg {parts.ids[leg_index]} {key} takes one value, got {len(vals)}", value.span,
                     f"`leg ID {key} X` sets one leg; give all legs at once with `{key} X1 X2 …`")
             return
         parts.per_leg[key][leg_index] = vals[0]
     elif len(vals) not in (1, n):
-        col.add("G301", f"{key} has {len(vals)} values but robot {parts.robot.name!r} has {n} legs",
+        col.add(codes.WRONG_VALUE_COUNT, f"{key} has {len(vals)} values but robot {parts.robot.name!r} has {n} legs",
                 value.span, f"give one value for all legs or one per leg ({', '.join(parts.ids)})")
     else:
         parts.vectors[key] = vals * n if len(vals) == 1 else vals
@@ -169,7 +169,7 @@ def _duty_out_of_range(col: Collector, value: ast.Values, vals: list) -> bool:
     """G305 for every duty factor outside [0, 1]; whether there was one."""
     bad = [num for num, x in zip(value.nums, vals) if not 0 <= x <= 1]
     for num in bad:
-        col.add("G305", f"duty factor {num.text} is outside [0, 1]", num.span,
+        col.add(codes.DUTY_OUT_OF_RANGE, f"duty factor {num.text} is outside [0, 1]", num.span,
                 "δ is the fraction of the cycle the leg spends in stance")
     return bool(bad)
 
@@ -177,7 +177,7 @@ def _duty_out_of_range(col: Collector, value: ast.Values, vals: list) -> bool:
 def _shape(ctx: Context, parts: _Parts, joint: ast.Name, expr: ast.ShapeExpr, leg_index: int | None,
            key: str) -> None:
     if joint.text not in parts.joint_names:
-        ctx.col.add("G209", f"robot {parts.robot.name!r} has no joint {joint.text!r}", joint.span,
+        ctx.col.add(codes.UNKNOWN_JOINT, f"robot {parts.robot.name!r} has no joint {joint.text!r}", joint.span,
                     did_you_mean(joint.text, parts.joint_names, "joints: ")
                     or "declare it in the robot: `joint NAME rotary`")
         return
@@ -195,10 +195,10 @@ def _final_vector(col: Collector, name: ast.Name, parts: _Parts, k: str) -> list
     vals = [parts.per_leg[k].get(i, base[i] if base else None) for i in range(len(parts.ids))]
     missing = [parts.ids[i] for i, v in enumerate(vals) if v is None]
     if missing and k != "stride" and not parts.set_for_all_legs(k):
-        col.add("G307", f"gait {name.text!r} sets no {k} for leg(s) {', '.join(missing)}", name.span,
+        col.add(codes.MISSING_SETTING, f"gait {name.text!r} sets no {k} for leg(s) {', '.join(missing)}", name.span,
                 f"add `{k} …` with one value for all legs or one per leg")
     elif missing and k == "stride" and any(v is not None for v in vals):
-        col.add("G307", f"gait {name.text!r} sets no stride for leg(s) {', '.join(missing)}", name.span,
+        col.add(codes.MISSING_SETTING, f"gait {name.text!r} sets no stride for leg(s) {', '.join(missing)}", name.span,
                 "give every leg a stride, or none")
     return None if missing else vals
 
@@ -219,6 +219,6 @@ def _shape_table(col: Collector, name: ast.Name, parts: _Parts, duties: list | N
         who = "any leg" if len(legs) == len(ids) else f"leg{'s' * (len(legs) > 1)} {', '.join(legs)}"
         joint = parts.robot.joints[joint_names.index(j)]
         leg_duties = [duties[ids.index(leg)] for leg in legs] if duties else None
-        col.add("G307", f"gait {name.text!r} gives no shape for joint {j!r} of {who}", name.span,
+        col.add(codes.MISSING_SETTING, f"gait {name.text!r} gives no shape for joint {j!r} of {who}", name.span,
                 shape_hint(joint, leg_duties))
     return table

@@ -3,7 +3,7 @@ did-you-mean hints of G203–G208."""
 
 from __future__ import annotations
 
-from .. import ast
+from .. import ast, codes
 from ..model import Gait, Robot
 from .context import Context, Declared
 
@@ -24,7 +24,7 @@ def declare_all(ctx: Context) -> None:
             first = ctx.declared.get(name)
             if first is not None:
                 fs = first.span
-                ctx.col.add("G203", f"{kind} {name!r} is already declared as a {first.kind} "
+                ctx.col.add(codes.DUPLICATE_NAME, f"{kind} {name!r} is already declared as a {first.kind} "
                             f"at {fs.file}:{fs.line}:{fs.column}", d.name.span,
                             "names of robots, shapes, gaits and transitions are unique in a run")
                 continue
@@ -103,7 +103,7 @@ def robot_ref(ctx: Context, ref: ast.Name, key: str) -> Robot | None:
         return ctx.out.robots[ref.text]
     if ref.text in ctx.out.failed and ctx.declared[ref.text].kind == "robot":
         return None
-    lookup(ctx, ref, "robot", key, "G204")
+    lookup(ctx, ref, "robot", key, codes.UNKNOWN_ROBOT)
     return None
 
 
@@ -113,7 +113,7 @@ def gait_ref(ctx: Context, ref: ast.Name, key: str) -> Gait | None:
         return ctx.out.gaits[ref.text]
     if ref.text in ctx.out.failed and ctx.declared[ref.text].kind == "gait":
         return None
-    lookup(ctx, ref, "gait", key, "G208")
+    lookup(ctx, ref, "gait", key, codes.UNKNOWN_GAIT)
     return None
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from fractions import Fraction
 
-from .. import ast
+from .. import ast, codes
 from .. import rules as R
 from ..errors import Collector, Span
 from ..model import Joint, Leg, Robot
@@ -59,32 +59,32 @@ def _item(col: Collector, it, parts: _Parts) -> None:
             _joint(col, it, parts)
         case ast.ComDecl():
             if parts.com is not None:  # (not after a first `com` that did not check)
-                col.add("G306", "com is set twice", it.span, "remove one of the two `com at` lines")
+                col.add(codes.SET_TWICE, "com is set twice", it.span, "remove one of the two `com at` lines")
             parts.com = point(col, it.at, "com")
         case ast.GroupDecl():
             _group(col, it, parts)
         case ast.ValidDecl():
             if parts.valid is not None:
-                col.add("G306", "`valid when` is set twice", it.span, "combine the rules with `and`")
+                col.add(codes.SET_TWICE, "`valid when` is set twice", it.span, "combine the rules with `and`")
             parts.valid = it
         case ast.PauseDecl():
             if parts.pause is not None:
-                col.add("G306", "`stance pause` is set twice", it.span, "keep one `stance pause` line")
+                col.add(codes.SET_TWICE, "`stance pause` is set twice", it.span, "keep one `stance pause` line")
             parts.pause = it.allowed
 
 
 def _count_legs(col: Collector, name: ast.Name, n: int) -> None:
     if not n:
-        col.add("G307", f"robot {name.text!r} has no legs", name.span, "add `leg 1`, `leg 2`, …")
+        col.add(codes.MISSING_SETTING, f"robot {name.text!r} has no legs", name.span, "add `leg 1`, `leg 2`, …")
     if n > MAX_LEGS:
-        col.add("G502", f"robot {name.text!r} has {n} legs; the limit is {MAX_LEGS}", name.span,
+        col.add(codes.TOO_MANY_LEGS, f"robot {name.text!r} has {n} legs; the limit is {MAX_LEGS}", name.span,
                 "stance sets are bit masks of at most 64 legs")
 
 
 def _leg(col: Collector, it: ast.LegDecl, parts: _Parts) -> None:
     if it.id.text in parts.ids:
         first: Span = parts.ids[it.id.text].span
-        col.add("G210", f"leg {it.id.text!r} is declared twice in robot {parts.name!r} "
+        col.add(codes.DUPLICATE_ROBOT_PART, f"leg {it.id.text!r} is declared twice in robot {parts.name!r} "
                 f"(first at line {first.line})", it.id.span,
                 "leg ids are compared as written; give each leg its own id")
         return
@@ -99,7 +99,7 @@ def _leg(col: Collector, it: ast.LegDecl, parts: _Parts) -> None:
 
 def _joint(col: Collector, it: ast.JointDecl, parts: _Parts) -> None:
     if any(j.name == it.name.text for j in parts.joints):
-        col.add("G210", f"joint {it.name.text!r} is declared twice in robot {parts.name!r}",
+        col.add(codes.DUPLICATE_ROBOT_PART, f"joint {it.name.text!r} is declared twice in robot {parts.name!r}",
                 it.name.span, "one `joint` line per joint; it applies to every leg")
         return
     lo = hi = speed = None
@@ -107,19 +107,19 @@ def _joint(col: Collector, it: ast.JointDecl, parts: _Parts) -> None:
         lo = one(col, it.lo, "angle", "joint limit")
         hi = one(col, it.hi, "angle", "joint limit")
         if lo is not None and hi is not None and not lo < hi:
-            col.add("G314", f"joint limits must be increasing, got ({lo:.6g}, {hi:.6g}) rad", it.span,
+            col.add(codes.BAD_SHAPE_PARAMETER, f"joint limits must be increasing, got ({lo:.6g}, {hi:.6g}) rad", it.span,
                     "write limited(LOW, HIGH) with LOW < HIGH")
     if it.max_speed is not None:
         speed = one(col, it.max_speed, "speed", "max speed")
         if speed is not None and speed <= 0:
-            col.add("G314", "max speed must be positive", it.max_speed.span,
+            col.add(codes.BAD_SHAPE_PARAMETER, "max speed must be positive", it.max_speed.span,
                     "omit `max speed` for a joint without a limit")
     parts.joints.append(Joint(name=it.name.text, kind=it.kind, lower=lo, upper=hi, max_speed=speed))
 
 
 def _group(col: Collector, it: ast.GroupDecl, parts: _Parts) -> None:
     if it.name.text in parts.groups:
-        col.add("G210", f"group {it.name.text!r} is declared twice in robot {parts.name!r}",
+        col.add(codes.DUPLICATE_ROBOT_PART, f"group {it.name.text!r} is declared twice in robot {parts.name!r}",
                 it.name.span, "list all of the group's legs on one `group` line")
         return
     mask = 0
@@ -127,12 +127,12 @@ def _group(col: Collector, it: ast.GroupDecl, parts: _Parts) -> None:
     ids = list(parts.ids)
     for leg in it.legs:
         if leg.text in listed:
-            col.add("G210", f"leg {leg.text!r} is listed twice in group {it.name.text!r}", leg.span,
+            col.add(codes.DUPLICATE_ROBOT_PART, f"leg {leg.text!r} is listed twice in group {it.name.text!r}", leg.span,
                     "list each leg once")
             continue
         listed.add(leg.text)
         if leg.text not in parts.ids:
-            col.add("G205", f"unknown leg {leg.text!r} in group {it.name.text!r}", leg.span,
+            col.add(codes.UNKNOWN_LEG, f"unknown leg {leg.text!r} in group {it.name.text!r}", leg.span,
                     did_you_mean(leg.text, ids, "legs: "))
         else:
             mask |= 1 << ids.index(leg.text)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .. import ast
+from .. import ast, codes
 from .. import rules as R
 from ..errors import Collector
 from ..model import Robot
@@ -31,7 +31,7 @@ def rule(col: Collector, node: ast.RuleNode, scope: RuleScope, depth: int = 0) -
     """The rule `node` means; None after an error."""
     if depth > MAX_RULE_DEPTH:
         # (the parser cuts deeper rules first; this guards trees built without it)
-        col.add("G504", f"rule nested deeper than {MAX_RULE_DEPTH} levels", node.span)
+        col.add(codes.NESTING_TOO_DEEP, f"rule nested deeper than {MAX_RULE_DEPTH} levels", node.span)
         return None
     match node:
         case ast.Always():
@@ -75,18 +75,18 @@ def _chain(col: Collector, node: ast.And | ast.Or, scope: RuleScope, depth: int)
 
 def _stance(col: Collector, node: ast.Compare, scope: RuleScope) -> R.Rule | None:
     if node.unit is not None:
-        col.add("G304", "a stance count takes no unit", node.unit.span,
+        col.add(codes.UNEXPECTED_UNIT, "a stance count takes no unit", node.unit.span,
                 f"write `stance {node.op} {node.value.text}`")
         return None
     v = node.value.value
     if v.denominator != 1 or v < 0:
-        col.add("G315", f"a stance count is a whole number of legs, not {node.value.text}",
+        col.add(codes.BAD_RULE, f"a stance count is a whole number of legs, not {node.value.text}",
                 node.value.span, "compare with a whole number ≥ 0, e.g. `stance >= 3`")
         return None
     if node.group is None:
         return R.Compare("stance", node.op, v, None, None)
     if node.group.text not in scope.groups:
-        col.add("G206", f"unknown group {node.group.text!r}", node.group.span,
+        col.add(codes.UNKNOWN_GROUP, f"unknown group {node.group.text!r}", node.group.span,
                 did_you_mean(node.group.text, list(scope.groups), "groups: ")
                 or "declare it with `group NAME = LEG …`")
         return None
@@ -95,7 +95,7 @@ def _stance(col: Collector, node: ast.Compare, scope: RuleScope) -> R.Rule | Non
 
 def _margin(col: Collector, node: ast.Compare, scope: RuleScope) -> R.Rule | None:
     if scope.missing_at:
-        col.add("G312", "a `margin` rule needs every leg's foot position", node.span,
+        col.add(codes.MARGIN_NEEDS_POSITIONS, "a `margin` rule needs every leg's foot position", node.span,
                 f"add `at (x, y) m` to leg(s) {', '.join(scope.missing_at)}")
         return None
     t = convert(col, ast.Values((node.value,), node.unit, node.span), "length", "margin threshold")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
-from .. import ast
+from .. import ast, codes
 from ..model import Joint, Robot, Shape
 from .context import Context, WrittenKeyframes
 from .names import did_you_mean, lookup
@@ -31,12 +31,12 @@ def shape(ctx: Context, expr: ast.ShapeExpr, key: str, seen: tuple[str, ...] = (
 def _named(ctx: Context, expr: ast.ShapeRef, key: str, seen: tuple[str, ...]) -> Shape | None:
     name = expr.name.text
     if name in seen:
-        ctx.col.add("G207", f"shape {name!r} is defined in terms of itself", expr.name.span,
+        ctx.col.add(codes.UNKNOWN_SHAPE, f"shape {name!r} is defined in terms of itself", expr.name.span,
                     "a named shape must end in buehler(…) or keyframes …")
         return None
     if name in ctx.out.shapes:
         return ctx.out.shapes[name]
-    d = lookup(ctx, expr.name, "shape", key, "G207")
+    d = lookup(ctx, expr.name, "shape", key, codes.UNKNOWN_SHAPE)
     if not isinstance(d, ast.ShapeDecl):  # None after a diagnostic; a found one is a shape
         return None
     return shape(ctx, d.shape, ctx.out.origin[name], seen + (name,))
@@ -48,11 +48,11 @@ def _buehler(ctx: Context, expr: ast.Buehler) -> Shape | None:
     ok = True
     for a in expr.args:
         if a.name.text not in BUEHLER_PARAMETERS:
-            col.add("G314", f"buehler() has no parameter {a.name.text!r}", a.name.span,
+            col.add(codes.BAD_SHAPE_PARAMETER, f"buehler() has no parameter {a.name.text!r}", a.name.span,
                     did_you_mean(a.name.text, list(BUEHLER_PARAMETERS), "parameters: "))
             ok = False
         elif a.name.text in vals:
-            col.add("G306", f"buehler() {a.name.text} is given twice", a.span, "remove one of the two")
+            col.add(codes.SET_TWICE, f"buehler() {a.name.text} is given twice", a.span, "remove one of the two")
             ok = False
         else:
             v = one_num(col, a.value, a.unit, a.span, "angle", f"buehler {a.name.text}")
@@ -62,10 +62,10 @@ def _buehler(ctx: Context, expr: ast.Buehler) -> Shape | None:
                 vals[a.name.text] = v
     for need in BUEHLER_PARAMETERS:
         if need not in vals and ok:
-            col.add("G314", f"buehler() needs `{need}`", expr.span, "write e.g. buehler(sweep 40 deg, center 0 deg)")
+            col.add(codes.BAD_SHAPE_PARAMETER, f"buehler() needs `{need}`", expr.span, "write e.g. buehler(sweep 40 deg, center 0 deg)")
             ok = False
     if ok and not 0 < vals["sweep"] < 2 * math.pi:
-        col.add("G314", f"buehler sweep must be between 0 and 360 deg, got {math.degrees(vals['sweep']):.6g} deg",
+        col.add(codes.BAD_SHAPE_PARAMETER, f"buehler sweep must be between 0 and 360 deg, got {math.degrees(vals['sweep']):.6g} deg",
                 expr.span, "the leg sweeps S in stance and 360° − S in flight")
         ok = False
     if not ok:
@@ -89,7 +89,7 @@ def _keyframes(ctx: Context, expr: ast.Keyframes) -> Shape | None:
             continue
         keys.append((k.part, k.at.value, ang))
     if ok and not keys:
-        col.add("G309", "keyframes block is empty", expr.span, "add `stance 0: ANGLE` …")
+        col.add(codes.BAD_KEYFRAMES, "keyframes block is empty", expr.span, "add `stance 0: ANGLE` …")
         ok = False
     if not ok:
         return None
@@ -102,11 +102,11 @@ def _position_ok(ctx: Context, k: ast.Keyframe, last: dict[str, Fraction]) -> bo
     """G309 for a keyframe position outside [0, 1] or not after the part's previous one."""
     U = k.at.value
     if not 0 <= U <= 1:
-        ctx.col.add("G309", f"keyframe position {k.at.text} is outside [0, 1]", k.at.span,
+        ctx.col.add(codes.BAD_KEYFRAMES, f"keyframe position {k.at.text} is outside [0, 1]", k.at.span,
                     f"{k.part} U is the fraction of {k.part} elapsed: 0 at its start, 1 at its end")
         return False
     if k.part in last and U <= last[k.part]:
-        ctx.col.add("G309", f"{k.part} keyframes must be in increasing order; {k.at.text} follows "
+        ctx.col.add(codes.BAD_KEYFRAMES, f"{k.part} keyframes must be in increasing order; {k.at.text} follows "
                     f"{float(last[k.part]):g}", k.at.span,
                     f"list the {k.part} keyframes by increasing position, each position once")
         return False
@@ -126,7 +126,7 @@ def keyframes_in_range(ctx: Context, gait: str, robot: Robot, table: list[list[S
                 problems.setdefault(found, []).append(leg.id)
     for (jname, message, span, hint), legs in problems.items():
         who = f"leg{'s' * (len(legs) > 1)} {', '.join(legs)}"
-        ctx.col.add("G311", f"gait {gait!r}, {who}, joint {jname}: {message}", span, hint)
+        ctx.col.add(codes.JOINT_OUT_OF_RANGE, f"gait {gait!r}, {who}, joint {jname}: {message}", span, hint)
 
 
 def _out_of_range(ctx: Context, joint: Joint, sh: Shape | None, duty) -> tuple | None:

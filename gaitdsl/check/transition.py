@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .. import ast
+from .. import ast, codes
 from ..errors import Collector
 from ..model import Gait, LegSwitch, Robot, Transition
 from .context import Context
@@ -62,9 +62,9 @@ def _lines(col: Collector, d: ast.TransitionDecl) -> _Lines:
     """The first of each required line (None when missing: G411); G306 for the others."""
     for label, items in (("from", d.source), ("to", d.target), ("target period", d.target_period), ("end", d.end)):
         if not items:
-            col.add("G411", f"transition {d.name.text!r} has no `{label}` line", d.name.span, REQUIRED[label])
+            col.add(codes.MISSING_TRANSITION_SETTING, f"transition {d.name.text!r} has no `{label}` line", d.name.span, REQUIRED[label])
         for extra in items[1:]:
-            col.add("G306", f"`{label}` is set twice", extra.span, "remove one of the two lines")
+            col.add(codes.SET_TWICE, f"`{label}` is set twice", extra.span, "remove one of the two lines")
     return _Lines(*(items[0] if items else None for items in (d.source, d.target, d.target_period, d.end)))
 
 
@@ -75,7 +75,7 @@ def _gait(ctx: Context, line: ast.GaitAt | None, robot: Robot, key: str) -> Gait
     name = line.gait
     g = gait_ref(ctx, name, key)
     if g is not None and g.robot.name != robot.name:
-        ctx.col.add("G408", f"gait {g.name!r} is on robot {g.robot.name!r}, not {robot.name!r}", name.span,
+        ctx.col.add(codes.DIFFERENT_ROBOTS, f"gait {g.name!r} is on robot {g.robot.name!r}, not {robot.name!r}", name.span,
                     "a transition joins two gaits of the same robot")
         return None
     return g
@@ -84,7 +84,7 @@ def _gait(ctx: Context, line: ast.GaitAt | None, robot: Robot, key: str) -> Gait
 def _target_period(col: Collector, v: ast.Values):
     tper = one(col, v, "time", "target period")
     if tper is not None and tper <= 0:
-        col.add("G313", "target period must be positive", v.span, "write e.g. `target period 0.8 s`")
+        col.add(codes.NON_POSITIVE_PERIOD, "target period must be positive", v.span, "write e.g. `target period 0.8 s`")
     return tper
 
 
@@ -94,12 +94,12 @@ def _switches(col: Collector, d: ast.TransitionDecl, robot: Robot) -> dict[int, 
     switches: dict[int, LegSwitch] = {}
     for s in d.switches:
         if s.leg.text not in ids:
-            col.add("G205", f"robot {robot.name!r} has no leg {s.leg.text!r}", s.leg.span,
+            col.add(codes.UNKNOWN_LEG, f"robot {robot.name!r} has no leg {s.leg.text!r}", s.leg.span,
                     did_you_mean(s.leg.text, ids, "legs: "))
             continue
         i = ids.index(s.leg.text)
         if i in switches:
-            col.add("G403", f"leg {s.leg.text} switches twice", s.span, "every leg switches exactly once")
+            col.add(codes.SWITCH_COUNT, f"leg {s.leg.text} switches twice", s.span, "every leg switches exactly once")
             continue
         sw = _switch(col, s, i, robot)
         if sw is not None:
@@ -107,7 +107,7 @@ def _switches(col: Collector, d: ast.TransitionDecl, robot: Robot) -> dict[int, 
     written = {x.leg.text for x in d.switches}
     missing = [leg for leg in ids if leg not in written]  # legs with no switch line at all
     if missing:
-        col.add("G403", f"leg(s) {', '.join(missing)} never switch", d.name.span,
+        col.add(codes.SWITCH_COUNT, f"leg(s) {', '.join(missing)} never switch", d.name.span,
                 "add `leg ID flight T1 -> T2` (or `pause`) for every leg")
     return switches
 
@@ -121,15 +121,15 @@ def _switch(col: Collector, s: ast.Switch, i: int, robot: Robot) -> LegSwitch | 
     # a zero-length pause is an instant switch in stance (a simple transition): the
     # foot never stops, so it is allowed on every robot
     if s.kind == "pause" and not robot.stance_pause_allowed and t2 != t1:
-        col.add("G404", f"robot {robot.name!r} forbids stance pauses", s.span,
+        col.add(codes.PAUSE_FORBIDDEN, f"robot {robot.name!r} forbids stance pauses", s.span,
                 "use `flight`, or declare `stance pause allowed` in the robot")
         return None
     if t2 < t1:
-        col.add("G410", f"leg {s.leg.text} ends its {s.kind} at {float(t2):g} s, before it starts "
+        col.add(codes.TOUCHDOWN_BEFORE_LIFTOFF, f"leg {s.leg.text} ends its {s.kind} at {float(t2):g} s, before it starts "
                 f"({float(t1):g} s)", s.span, "write `leg ID flight LIFTOFF -> TOUCHDOWN` with LIFTOFF ≤ TOUCHDOWN")
         return None
     if t1 < 0:
-        col.add("G401", f"leg {s.leg.text} switches at {float(t1):g} s, before the transition begins", s.span,
+        col.add(codes.NOT_A_LIFTOFF, f"leg {s.leg.text} switches at {float(t1):g} s, before the transition begins", s.span,
                 "switch times count from the start of the transition (t = 0)")
         return None
     return LegSwitch(leg=i, kind=s.kind, start=t1, end=t2, span=s.span)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
-from .. import ast
+from .. import ast, codes
 from ..errors import Collector
 
 LENGTH = {"m": Fraction(1), "cm": Fraction(1, 100), "mm": Fraction(1, 1000)}
@@ -22,17 +22,17 @@ def convert(col: Collector, v: ast.Values, kind: str | None, what: str) -> list 
     """Numbers of `v` in SI (Fractions, or floats for angles); None after an error."""
     if kind is None:
         if v.unit is not None:
-            col.add("G304", f"{what} takes no unit, but `{v.unit.name}` was given", v.unit.span,
+            col.add(codes.UNEXPECTED_UNIT, f"{what} takes no unit, but `{v.unit.name}` was given", v.unit.span,
                     f"write the {what} as a plain number")
             return None
         return [n.value for n in v.nums]
     table = KINDS[kind]
     if v.unit is None:
-        col.add("G302", f"{what} needs a unit ({kind})", v.span,
+        col.add(codes.MISSING_UNIT, f"{what} needs a unit ({kind})", v.span,
                 f"add a unit after the value(s), e.g. `{v.nums[-1].text} {EXAMPLE_UNIT[kind].split()[0]}`")
         return None
     if v.unit.name not in table:
-        col.add("G303", f"`{v.unit.name}` is not a unit of {kind} (for {what})", v.unit.span,
+        col.add(codes.WRONG_UNIT, f"`{v.unit.name}` is not a unit of {kind} (for {what})", v.unit.span,
                 f"{kind} units: " + ", ".join(table))
         return None
     scale = table[v.unit.name]
@@ -47,7 +47,7 @@ def one(col: Collector, v: ast.Values, kind: str | None, what: str):
     if vals is None:
         return None
     if len(vals) != 1:
-        col.add("G301", f"{what} takes one value, got {len(vals)}", v.span,
+        col.add(codes.WRONG_VALUE_COUNT, f"{what} takes one value, got {len(vals)}", v.span,
                 f"write a single value, e.g. `{v.nums[0].text}" + (f" {v.unit.name}`" if v.unit else "`"))
         return None
     return vals[0]

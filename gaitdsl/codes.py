@@ -1,0 +1,298 @@
+"""The error registry: every code gaitc can emit, as a named constant with its title,
+severity, an example of the mistake and what to do about it, in one place (as mypy's
+`errorcodes.py`). `docs/errors.md` is generated from it (`python -m gaitdsl.errors`), and
+a test keeps the two in step. Codes are stable once published: add new ones, never
+renumber or reuse.
+
+A code is a `str` ("G204") with the registry's fields attached, so a diagnostic's code
+compares, serialises and sorts as the plain string it has always been, and call sites
+name it: `diag(codes.UNKNOWN_ROBOT, ...)`.
+
+Groups: G1xx syntax and files, G2xx names and imports, G3xx gait semantics, G4xx
+transitions, G5xx resource limits.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+Severity = Literal["error", "warning"]
+
+
+class ErrorCode(str):
+    """A registered code: the string itself ("G204"), and its title, severity, example and fix."""
+
+    title: str
+    severity: Severity
+    example: str  # a short bad snippet, shown in docs/errors.md
+    fix: str  # what to do, in general; a diagnostic's hint says it for the case at hand
+
+    def __new__(cls, code: str, title: str, severity: Severity, example: str, fix: str) -> ErrorCode:
+        self = super().__new__(cls, code)
+        self.title, self.severity, self.example, self.fix = title, severity, example, fix
+        return self
+
+    def __reduce__(self):  # pickled (worker processes) as the constant it is
+        return (_by_code, (str(self),))
+
+    @property
+    def code(self) -> str:
+        return str(self)
+
+
+# ---- G1xx: syntax and files
+
+UNEXPECTED_CHARACTER = ErrorCode(
+    'G101', 'unexpected character', 'error',
+    'gait g on r { period 0.5 s $ }',
+    'Delete the character, or put it in a `#` comment or a quoted label.')
+UNEXPECTED_TOKEN = ErrorCode(
+    'G102', 'unexpected token', 'error',
+    'gait g on r { period 0.5 s offset }',
+    'Read the expected words in the message. A keyword glued to letters or digits (`legs`, `leg1`) is one '
+    'unknown word: separate or correct it. A shape is `buehler(…)`, `keyframes linear|cubic { … }` or the name '
+    'of a `shape NAME = …`.')
+UNEXPECTED_EOF = ErrorCode(
+    'G103', 'unexpected end of file (an unclosed `{`?)', 'error',
+    'robot r { leg 1',
+    'Close every `{` with `}`; the hint says where the unclosed block opened.')
+NOT_UTF8 = ErrorCode(
+    'G104', 'file is not valid UTF-8', 'error',
+    '(bytes 0xff 0xfe …)',
+    'Save the file as UTF-8 (most editors: *Save with encoding*).')
+NUMBER_OUT_OF_RANGE = ErrorCode(
+    'G105', 'number is not finite or out of range', 'error',
+    'duty 1e999999',
+    'Write finite numbers between 1e-100 and 1e15 in magnitude (or 0): a decimal has at most 60 digits, a whole '
+    'number (each part of a fraction `p/q`) at most 4000; there is no NaN or infinity.')
+UNREADABLE_FILE = ErrorCode(
+    'G106', 'file cannot be read', 'error',
+    'import "a_folder"',
+    "Import a `.gait` file, not a folder; check the file's permissions.")
+
+# ---- G2xx: names and imports
+
+IMPORT_NOT_FOUND = ErrorCode(
+    'G201', 'imported file not found', 'error',
+    'import "missing.gait"',
+    'Fix the path: it is relative to the importing file, or `@lib/…` for a bundled library (the hint lists the '
+    "library's files, e.g. `@rhex/rhex.gait`).")
+IMPORT_CYCLE = ErrorCode(
+    'G202', 'import cycle', 'error',
+    'import "a.gait"  # inside a.gait\'s own import chain',
+    'Remove one import of the cycle; move what both files need into a third file.')
+DUPLICATE_NAME = ErrorCode(
+    'G203', 'duplicate name', 'error',
+    'gait walk on r {…}\ngait walk on r {…}',
+    'Rename one of the two declarations; names are unique across everything loaded in a run.')
+UNKNOWN_ROBOT = ErrorCode(
+    'G204', 'unknown robot', 'error',
+    'gait walk on rhx {…}',
+    'Declare the robot, fix its spelling, or import the file that declares it (the hint gives the import line '
+    'when a loaded file, a file next to this one or a bundled library declares it).')
+UNKNOWN_LEG = ErrorCode(
+    'G205', 'unknown leg', 'error',
+    'leg 7 duty 0.5   # robot has legs 1–6',
+    'Use a leg id the robot declares, written exactly as declared (`01` is not `1`).')
+UNKNOWN_GROUP = ErrorCode(
+    'G206', 'unknown group', 'error',
+    'valid when stance(lft) >= 1',
+    'Declare the group in the robot: `group NAME = LEG …`.')
+UNKNOWN_SHAPE = ErrorCode(
+    'G207', 'unknown shape', 'error',
+    'shape hip = walk_clok',
+    'Declare the shape (`shape NAME = …`) or import its file; a shape cannot refer to itself.')
+UNKNOWN_GAIT = ErrorCode(
+    'G208', 'unknown gait', 'error',
+    'from tripd at 0',
+    'Declare the gait, fix its spelling, or import its file.')
+UNKNOWN_JOINT = ErrorCode(
+    'G209', 'unknown joint', 'error',
+    'shape knee = buehler(…)   # robot has only `hip`',
+    'Shape only the joints the robot declares, or add `joint NAME rotary|limited(…)`.')
+DUPLICATE_ROBOT_PART = ErrorCode(
+    'G210', 'duplicate leg, joint or group in a robot', 'error',
+    'leg 1\nleg 1',
+    'Give each leg, joint and group one declaration, and list a leg once per group.')
+KEYWORD_AS_NAME = ErrorCode(
+    'G211', 'a keyword cannot be a name', 'error',
+    'gait stance on r {…}',
+    'Choose a name that is not a keyword, e.g. `stance_1`.')
+UNKNOWN_LIBRARY = ErrorCode(
+    'G212', 'unknown bundled library', 'error',
+    'import "@rhx/rhex.gait"',
+    'Use a bundled library that exists (the hint lists them), or a relative path.')
+
+# ---- G3xx: gait semantics
+
+WRONG_VALUE_COUNT = ErrorCode(
+    'G301', 'wrong number of values', 'error',
+    'offset 0 0.5 0   # robot has 6 legs',
+    'Give one value for all legs, or exactly one per leg in leg order.')
+MISSING_UNIT = ErrorCode(
+    'G302', 'missing unit', 'error',
+    'period 0.5',
+    'Add a unit: times `s ms`, frequencies `Hz`, lengths `m cm mm`, angles `deg rad`, speeds `rad/s deg/s`.')
+WRONG_UNIT = ErrorCode(
+    'G303', 'unit of the wrong kind', 'error',
+    'period 0.5 m',
+    'Use a unit of the kind the setting needs (the hint lists them).')
+UNEXPECTED_UNIT = ErrorCode(
+    'G304', 'unit on a unitless value', 'error',
+    'duty 0.5 s',
+    'Drop the unit: phases, duty factors and stance counts are plain numbers.')
+DUTY_OUT_OF_RANGE = ErrorCode(
+    'G305', 'duty factor outside [0, 1]', 'error',
+    'duty 1.2',
+    'Keep every duty factor in [0, 1].')
+SET_TWICE = ErrorCode(
+    'G306', 'set twice', 'error',
+    'duty 0.5\nduty 0.6',
+    'Remove one of the two settings (a `leg ID …` override may change one leg once).')
+MISSING_SETTING = ErrorCode(
+    'G307', 'missing setting', 'error',
+    'gait g on r { offset 0 }   # no duty, no period',
+    'Add the missing setting: every gait needs a period (or frequency), offsets, duties, and a shape for every '
+    'joint (the hint gives one the joint accepts: keyframes on a limited joint); a robot needs a leg.')
+SHAPE_NOT_USABLE = ErrorCode(
+    'G308', 'shape not usable here', 'error',
+    'shape wing = buehler(…)   # on a limited joint',
+    'Use `buehler` only on a rotary joint with 0 < duty < 1; otherwise use keyframes.')
+BAD_KEYFRAMES = ErrorCode(
+    'G309', 'bad keyframes', 'error',
+    'keyframes linear { stance 1.5: 0 deg }',
+    'Keep keyframe positions in [0, 1], increasing, and make stance and flight meet.')
+JOINT_TOO_FAST = ErrorCode(
+    'G310', 'joint exceeds its max speed', 'warning',
+    'period 0.05 s   # hip needs 120 rad/s',
+    'Slow the gait down (the hint gives the shortest period that fits) or reduce the sweep.')
+JOINT_OUT_OF_RANGE = ErrorCode(
+    'G311', 'limited joint leaves its range', 'error',
+    'keyframes linear { stance 0: 90 deg }   # limited(-45 deg, 45 deg)',
+    "Keep every keyframe angle inside the joint's `limited(LO, HI)` (when a number is in range in the other "
+    'unit, the hint says so: `20 rad` for `20 deg`); cubic keyframes can also overshoot between keyframes that '
+    'are in range: add keyframes or use linear.')
+MARGIN_NEEDS_POSITIONS = ErrorCode(
+    'G312', 'margin rule needs foot positions', 'error',
+    'valid when margin >= 0.02 m   # legs lack `at`',
+    'Give every leg a position `at (x, y) m`, or do not use `margin`.')
+NON_POSITIVE_PERIOD = ErrorCode(
+    'G313', 'non-positive period or frequency', 'error',
+    'period 0 s',
+    'Make the period or frequency positive.')
+BAD_SHAPE_PARAMETER = ErrorCode(
+    'G314', 'bad shape parameter', 'error',
+    'buehler(sweep 40 deg, centre 0 deg)',
+    'Use `buehler(sweep S, center C)` with 0 < S < 360 deg; limits must increase; speeds be positive.')
+BAD_RULE = ErrorCode(
+    'G315', 'bad rule', 'error',
+    'valid when stance >= 2.5',
+    'Compare stance counts with whole numbers ≥ 0.')
+DIVISION_BY_ZERO = ErrorCode(
+    'G316', 'division by zero', 'error',
+    'offset 1/0',
+    'Do not divide by zero in a fraction.')
+GAIT_INVALID = ErrorCode(
+    'G320', 'gait is invalid', 'error',
+    'valid when stance >= 4   # tripod has 3 legs down',
+    'Change offsets or duty factors (the message names the interval and legs), or the rule; `compile '
+    '--allow-invalid` writes the tables anyway.')
+GROUND_SPEED_MISMATCH = ErrorCode(
+    'G330', 'legs push at different ground speeds', 'warning',
+    'stride 0.2 m\nduty 0.5 0.6 0.5 0.6 0.5 0.6',
+    "Make each leg's stride proportional to its duty factor (γ = τ f / δ).")
+NEVER_TOUCHES_GROUND = ErrorCode(
+    'G331', 'gait never touches the ground', 'warning',
+    'duty 0',
+    'Give some leg a positive duty factor, unless the gait is meant to be airborne.')
+
+# ---- G4xx: transitions
+
+NOT_A_LIFTOFF = ErrorCode(
+    'G401', 'not a liftoff instant of the source gait', 'error',
+    'leg 1 flight 0.2 s -> 0.5 s',
+    'Lift each leg off at one of its liftoff instants in the source gait (t ≥ 0).')
+NOT_A_TOUCHDOWN = ErrorCode(
+    'G402', 'not a touchdown instant of the target gait', 'error',
+    'leg 1 flight 0.33 s -> 0.5 s',
+    'Touch each leg down at one of its touchdown instants in the target gait.')
+SWITCH_COUNT = ErrorCode(
+    'G403', 'a leg must switch exactly once', 'error',
+    '(leg 3 has no `flight` or `pause` line)',
+    'Write exactly one `flight` or `pause` line for every leg.')
+PAUSE_FORBIDDEN = ErrorCode(
+    'G404', 'stance pauses are forbidden on this robot', 'error',
+    'leg 1 pause 0.1 s -> 0.3 s   # robot: stance pause forbidden',
+    'Use `flight`, or declare `stance pause allowed` in the robot.')
+PAUSE_DOES_NOT_JOIN = ErrorCode(
+    'G405', 'pause does not join the two gaits', 'error',
+    'leg 1 pause 0.1 s -> 0.3 s   # leg in flight at 0.1 s',
+    "A pause must start in the source gait's stance and end in the target's, at the same angle.")
+END_BEFORE_LAST_SWITCH = ErrorCode(
+    'G406', 'end is before the last switch', 'error',
+    'end 0.5 s   # leg 4 touches down at 1.32 s',
+    'Set `end` at or after the last switch.')
+TRANSITION_INVALID = ErrorCode(
+    'G407', 'transition is invalid', 'error',
+    '(stance count drops to 2 at 0.40 s)',
+    'Change the switch times so the rule holds at every instant (the message gives the first failure).')
+DIFFERENT_ROBOTS = ErrorCode(
+    'G408', 'gaits are on different robots', 'error',
+    'transition t on rhex { from rise_tripod at 0 … }',
+    'Transition between two gaits of the same robot.')
+FLIGHT_TOO_FAST = ErrorCode(
+    'G409', "retimed flight exceeds a joint's max speed", 'error',
+    'leg 1 flight 0.33 s -> 0.34 s',
+    "Give the retimed flight more time, or raise the joint's `max speed`.")
+TOUCHDOWN_BEFORE_LIFTOFF = ErrorCode(
+    'G410', 'touchdown before liftoff', 'error',
+    'leg 1 flight 0.5 s -> 0.3 s',
+    'Write the liftoff time before the touchdown time.')
+MISSING_TRANSITION_SETTING = ErrorCode(
+    'G411', 'missing transition setting', 'error',
+    '(no `from`, `to` or `end` line)',
+    'Add the missing `from`, `to`, `target period` or `end` line.')
+NO_TRANSITION = ErrorCode(
+    'G412', 'no valid transition exists', 'error',
+    'gaitc transition walk.gait impossible.gait',
+    'Relax the rule, allow stance pauses, or choose other gaits; the message names the blocking constraint.')
+TARGET_TOO_FAST = ErrorCode(
+    'G413', 'target gait too fast for a joint at its target period', 'warning',
+    "target period 0.3 s   # the stair gait's flights then need 102 rad/s",
+    'Give a longer `target period` (gaitc transition caps ground-speed matching at the fastest period the '
+    'joints allow).')
+FLIGHT_TOO_SHORT = ErrorCode(
+    'G414', 'flight too short for the leg, or a joint jump', 'error',
+    'leg LF flight 0.5 s -> 0.52 s   # LF stands in the source gait; the target swings it for 0.3 s',
+    "Give the flight at least its floor (docs/language.md §8.1): the leg's nominal flight in the gait that has "
+    "one, and the joints' speed minimum; start and end it where the joint angles meet.")
+
+# ---- G5xx: resource limits
+
+FILE_TOO_LARGE = ErrorCode(
+    'G501', 'file too large', 'error',
+    '(a file over the size limit)',
+    'Split the file; gait files are small.')
+TOO_MANY_LEGS = ErrorCode(
+    'G502', 'too many legs', 'error',
+    '(a robot with more legs than the limit)',
+    'Use at most 64 legs per robot.')
+IMPORTS_TOO_DEEP = ErrorCode(
+    'G503', 'imports nested too deeply', 'error',
+    '(an import chain deeper than the limit)',
+    'Import what you need directly rather than through a chain of more than 64 files.')
+NESTING_TOO_DEEP = ErrorCode(
+    'G504', 'nesting too deep', 'error',
+    'valid when not not not … stance >= 3',
+    'Flatten the rule: `not not R` is R; long `and`/`or` chains are fine, deep nesting is not.')
+TRANSITION_TOO_LONG = ErrorCode(
+    'G505', 'transition spans too many gait cycles', 'error',
+    'end 1e12 s',
+    'A transition lasts a few cycles of its gaits; check the units and magnitude of its times.')
+
+
+CODES: dict[str, ErrorCode] = {str(c): c for c in globals().copy().values() if isinstance(c, ErrorCode)}
+
+
+def _by_code(code: str) -> ErrorCode:
+    return CODES[code]
