@@ -46,6 +46,7 @@ import numpy as np  # noqa: E402
 import gaitdsl  # noqa: E402
 from gaitdsl.api import table_of  # noqa: E402
 from gaitdsl.stance import stance_intervals, sweep  # noqa: E402
+from gaitdsl.transition.reference import grid_best  # noqa: E402  (the brute force the tests use too)
 
 # ----------------------------------------------------------------------------- helpers
 
@@ -243,51 +244,6 @@ def bench_table(quick: bool, tmp: Path) -> dict:
 
 
 # ----------------------------------------------------------------------------- 4. transitions
-
-def grid_best(aA, aB, TB, K=2, shifts=12):
-    """Copy of tests/test_transitions.py::_grid_best (kept in step with it): a plain brute force
-    over shifts on a 12-point grid, every leg's liftoff cycle (K of them) and first or second
-    touchdown after it, validity from exact stance pieces. Returns the best (ratio, -duration)."""
-    from gaitdsl.rules import Evaluator
-    from gaitdsl.timeline import stance_pieces_in_time
-
-    A, B = aA.gait, aB.gait
-    robot = A.robot
-    n = len(robot.legs)
-    ev = Evaluator(robot.rule, robot.positions, robot.com)
-    best = None
-    for k in range(shifts):
-        shift = TB * k / shifts
-        b0 = -shift / TB
-        per_leg = []
-        for i in range(n):
-            opts = []
-            for c in range(K):
-                t1 = ((A.offsets[i] + A.duties[i]) % 1 + c) * A.period
-                m = math.floor((t1 - shift) / TB - B.offsets[i])
-                tds = []
-                while len(tds) < 2:
-                    t2 = (B.offsets[i] + m) * TB + shift
-                    if t2 > t1:
-                        tds.append(t2)
-                    m += 1
-                opts += [(t1, t2) for t2 in tds]
-            per_leg.append(opts)
-        for combo in itertools.product(*per_leg):
-            end = max(t2 for _, t2 in combo)
-            pieces = []
-            for i, (t1, t2) in enumerate(combo):
-                pieces.append(stance_pieces_in_time(A, i, F(0), A.period, F(0), t1)
-                              + stance_pieces_in_time(B, i, b0, TB, t2, end))
-            if not all(ev.holds(iv.mask) for iv in sweep(pieces, F(0), end)):
-                continue
-            ratio = min(min(F(1), (t2 - t1) / ((1 - B.duties[i]) * TB)) for i, (t1, t2) in enumerate(combo))
-            duration = end - min(t1 for t1, _ in combo)
-            key = (ratio, -duration)
-            if best is None or key > best:
-                best = key
-    return best
-
 
 def random_pair_text(rng: random.Random, n: int) -> str:
     """Like tests/test_transitions.py's gait_pairs + _write_pair (a random wave order, jittered;

@@ -14,6 +14,7 @@ from gaitdsl.rules import Evaluator
 from gaitdsl.stance import sweep
 from gaitdsl.timeline import sample_transition, stance_pieces_in_time, transition_table
 from gaitdsl.transition import NoTransition, recheck, search, transition_source
+from gaitdsl.transition.reference import grid_best
 
 
 def _generate_and_recheck(res, a, b, tmp_path, **kw):
@@ -246,47 +247,6 @@ def test_every_generated_transition_rechecks_valid(tmp_path, pair):
     assert checked.transitions["A_to_B"].ok
 
 
-def _grid_best(aA, aB, TB, K=2, shifts=12):
-    """A plain brute force: shifts on a 12-point grid, every leg's liftoff cycle and first or
-    second touchdown after it, validity from exact stance pieces."""
-    A, B = aA.gait, aB.gait
-    robot = A.robot
-    n = len(robot.legs)
-    ev = Evaluator(robot.rule, robot.positions, robot.com)
-    best = None
-    for k in range(shifts):
-        shift = TB * k / shifts
-        b0 = -shift / TB
-        per_leg = []
-        for i in range(n):
-            opts = []
-            for c in range(K):
-                t1 = ((A.offsets[i] + A.duties[i]) % 1 + c) * A.period
-                m = math.floor((t1 - shift) / TB - B.offsets[i])
-                tds = []
-                while len(tds) < 2:
-                    t2 = (B.offsets[i] + m) * TB + shift
-                    if t2 > t1:
-                        tds.append(t2)
-                    m += 1
-                opts += [(t1, t2) for t2 in tds]
-            per_leg.append(opts)
-        for combo in itertools.product(*per_leg):
-            end = max(t2 for _, t2 in combo)
-            pieces = []
-            for i, (t1, t2) in enumerate(combo):
-                pieces.append(stance_pieces_in_time(A, i, F(0), A.period, F(0), t1)
-                              + stance_pieces_in_time(B, i, b0, TB, t2, end))
-            if not all(ev.holds(iv.mask) for iv in sweep(pieces, F(0), end)):
-                continue
-            ratio = min(min(F(1), (t2 - t1) / ((1 - B.duties[i]) * TB)) for i, (t1, t2) in enumerate(combo))
-            duration = end - min(t1 for t1, _ in combo)
-            key = (ratio, -duration)
-            if best is None or key > best:
-                best = key
-    return best
-
-
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(gait_pairs(legs=(4, 4)))
 def test_search_is_never_worse_than_a_grid_search(tmp_path, pair):
@@ -296,7 +256,7 @@ def test_search_is_never_worse_than_a_grid_search(tmp_path, pair):
     aA, aB = ab
     from gaitdsl.transition import matched_period
     TB, _ = matched_period(aA.gait, aB.gait, aA, aB, True)
-    grid = _grid_best(aA, aB, TB)
+    grid = grid_best(aA, aB, TB)
     try:
         found = search(aA, aB, max_cycles=2)
     except NoTransition:
