@@ -45,7 +45,7 @@ import numpy as np  # noqa: E402
 
 import gaitdsl  # noqa: E402
 from gaitdsl.api import table_of  # noqa: E402
-from gaitdsl.stance import stance_intervals, sweep  # noqa: E402
+from gaitdsl.stance import stance_intervals  # noqa: E402
 from gaitdsl.transition.reference import grid_best  # noqa: E402  (the brute force the tests use too)
 
 # ----------------------------------------------------------------------------- helpers

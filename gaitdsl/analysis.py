@@ -61,8 +61,10 @@ class Analysis(Protocol):
     table functions are imported when first called, so `gaitc check` does not pay for them.
     """
 
-    kind: ClassVar[Literal["gait", "transition"]]
     diagnostics: list[Diagnostic]
+
+    @property
+    def kind(self) -> Literal["gait", "transition"]: ...
 
     @property
     def name(self) -> str: ...
@@ -105,7 +107,7 @@ class GaitAnalysis:
     @property
     def ground_speed(self) -> Fraction | None:
         g = self.ground_speeds
-        return sum(g) / len(g) if g else None
+        return sum(g, Fraction(0)) / len(g) if g else None
 
     @property
     def ok(self) -> bool:
@@ -147,7 +149,7 @@ def analyse_intervals(intervals: list[Interval], robot: Robot, rule, dynamic: bo
                 violations.append(Violation(iv.start, iv.end, iv.mask, ev.explain(iv.mask)))
     min_margin = None
     if all(p is not None for p in robot.positions):
-        values = [ev.margin(iv.mask).value for iv in intervals if iv.mask]
+        values = [m.value for iv in intervals if iv.mask and (m := ev.margin(iv.mask)) is not None]
         min_margin = min(values) if values else None
     counts = [iv.count for iv in intervals]
     return StanceAnalysis(intervals, min(counts), max(counts), violations, min_margin,
@@ -190,7 +192,7 @@ def analyse(gait: Gait) -> GaitAnalysis:
         ds.append(diag(codes.NEVER_TOUCHES_GROUND, f"gait {gait.name!r} never puts a foot down", gait.span))
     g = out.ground_speeds
     if g:
-        mean = sum(g) / len(g)
+        mean = sum(g, Fraction(0)) / len(g)
         if mean != 0 and (max(g) - min(g)) / abs(mean) > SPEED_MISMATCH:
             fast = robot.legs[g.index(max(g))].id
             slow = robot.legs[g.index(min(g))].id
@@ -230,10 +232,11 @@ def analyse(gait: Gait) -> GaitAnalysis:
                     problem(codes.JOINT_TOO_FAST, leg, joint, f"reaches {speed:.4g} rad/s; its max speed is "
                             f"{joint.max_speed:.4g} rad/s", shape.span,
                             f"a period of at least {need:.4g} s keeps this shape within the limit")
-            if joint.kind == "limited" and joint.lower is not None:
+            if joint.kind == "limited" and joint.lower is not None and joint.upper is not None:
                 lo, hi = c.angle_range()
                 if lo < joint.lower - 1e-12 or hi > joint.upper + 1e-12:
-                    problem(codes.JOINT_OUT_OF_RANGE, leg, joint, f"moves over [{math.degrees(lo):.4g}°, {math.degrees(hi):.4g}°], "
+                    problem(codes.JOINT_OUT_OF_RANGE,
+                            leg, joint, f"moves over [{math.degrees(lo):.4g}°, {math.degrees(hi):.4g}°], "
                             f"outside its range [{math.degrees(joint.lower):.4g}°, {math.degrees(joint.upper):.4g}°]",
                             shape.span, "cubic keyframes can overshoot between keyframes; add keyframes or use linear")
         curves.append(row)

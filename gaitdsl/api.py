@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, cast
 
-from . import codes
+from . import ast, codes
 from .analysis import Analysis, GaitAnalysis, analyse
 from .check import Checked, build
 from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, SampledTable
@@ -103,7 +103,8 @@ def select(res: Result, wanted: str | None, path: str, *, flag: str = "--name", 
     if wanted is not None:
         a = res.analyses.get(wanted)
         if a is None or a.kind not in kinds:
-            raise UsageError(f"{flag} {wanted}: no {what} of that name in {path} ({whats}: {', '.join(names) or 'none'})")
+            raise UsageError(f"{flag} {wanted}: no {what} of that name in {path} "
+                             f"({whats}: {', '.join(names) or 'none'})")
         return wanted
     if len(names) == 1:
         return names[0]
@@ -250,13 +251,17 @@ def rule_from_text(text: str, robot: Robot, *, source: str = RULE_SOURCE) -> tup
             else:
                 out.append(located(d))
         return None, out
-    items = module.decls[0].items
+    robot_decl = module.decls[0]
+    assert isinstance(robot_decl, ast.RobotDecl)  # (the text was read as one robot's rule)
+    items = robot_decl.items
     if len(items) > 1:  # `stance >= 3 leg 7`: more robot items after the rule
         return None, [located(diag(codes.UNEXPECTED_TOKEN, "unexpected words after the rule", items[1].span,
                                    "give one rule; join several with `and` or `or`"))]
     b = Builder(Program())
     missing_at = [leg.id for leg in robot.legs if leg.position is None]
-    rule = b.rule(items[0].rule, dict(robot.groups), missing_at, len(robot.legs))
+    valid = items[0]
+    assert isinstance(valid, ast.ValidDecl)
+    rule = b.rule(valid.rule, dict(robot.groups), missing_at, len(robot.legs))
     ds = [located(d) for d in b.col.items]
     if rule is None or any(d.severity == "error" for d in ds):
         return None, ds

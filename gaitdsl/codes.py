@@ -14,6 +14,7 @@ transitions, G5xx resource limits.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Literal
 
 Severity = Literal["error", "warning"]
@@ -22,7 +23,7 @@ Severity = Literal["error", "warning"]
 class ErrorCode(str):
     """A registered code: the string itself ("G204"), and its title, severity, example and fix."""
 
-    title: str
+    title: str  # type: ignore[assignment]  # (str.title, the method, is not used on codes)
     severity: Severity
     example: str  # a short bad snippet, shown in docs/errors.md
     fix: str  # what to do, in general; a diagnostic's hint says it for the case at hand
@@ -32,7 +33,7 @@ class ErrorCode(str):
         self.title, self.severity, self.example, self.fix = title, severity, example, fix
         return self
 
-    def __reduce__(self):  # pickled (worker processes) as the constant it is
+    def __reduce__(self) -> tuple[Callable[[str], ErrorCode], tuple[str]]:  # pickled as the constant it is
         return (_by_code, (str(self),))
 
     @property

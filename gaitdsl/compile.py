@@ -1,6 +1,7 @@
 """Stage 4: checked lookup tables.
 
-A `SampledTable` (the compiler's; `gaitdsl.runtime.Table` is the player's) holds plain numpy arrays with documented shapes:
+A `SampledTable` (the compiler's; `gaitdsl.runtime.Table` is the player's) holds plain
+numpy arrays with documented shapes:
   grid      [S]        phase k/S (gaits) or time in seconds (transitions)
   position  [S, L, J]  joint angle, rad, unwrapped (a rotary joint gains 2π per cycle)
   velocity  [S, L, J]  exact time derivative of position, rad/s

@@ -155,6 +155,7 @@ def html_page(res: Result) -> str:
             what, kind = s.class_name, "gait"
         else:
             ta = res.transitions[n]
+            assert ta.stance is not None  # (a transition without a timeline is a source error)
             s, kind = ta.stance, "transition"
             what = f"{num(ta.duration)} s"
         summary.append(f'<tr><td class="l"><a href="#{escape(n)}">{escape(n)}</a></td><td class="l">{kind}</td>'

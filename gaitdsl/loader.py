@@ -253,7 +253,9 @@ def bundled_robots() -> dict[str, str]:
         files = _library_files(lib)  # the library's own `@lib/lib.gait` first
         found: dict[Path, dict[str, Path]] = {}
         for display in files:
-            folder = resolve_bundled(display).parent
+            path = resolve_bundled(display)
+            assert path is not None  # (the library's own file list)
+            folder = path.parent
             if folder not in found:
                 found[folder] = robots_declared_in(folder)
         where: dict[Path, list[str]] = {}
@@ -261,7 +263,7 @@ def bundled_robots() -> dict[str, str]:
             for name, f in names.items():
                 where.setdefault(f, []).append(name)
         for display in files:
-            for name in where.get(resolve_bundled(display), ()):
+            for name in where.get(resolve_bundled(display) or Path(), ()):
                 out.setdefault(name, display)
     return out
 

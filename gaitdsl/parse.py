@@ -117,10 +117,16 @@ def __getattr__(name: str) -> frozenset[str]:
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
+def _at(x: int | None) -> int:
+    """A position lark leaves optional in its types but always sets on what gaitc parses."""
+    assert x is not None
+    return x
+
+
 def _span(file: str, at: Token | Meta) -> Span:
     """Where a token, or the tree whose `meta` this is, was written."""
     if isinstance(at, Token):
-        return Span(file, at.line, at.column, at.end_line, at.end_column)
+        return Span(file, _at(at.line), _at(at.column), _at(at.end_line), _at(at.end_column))
     if getattr(at, "empty", True):
         return Span(file, 1, 1, 1, 1)
     return Span(file, at.line, at.column, at.end_line, at.end_column)
@@ -215,7 +221,8 @@ class _ToAst(Transformer_NonRecursive):
     def _declared(self, name: ast.Name, at: tuple[int, int] | None = None) -> ast.Name:
         """A name being declared: keywords are refused here (SPEC §2)."""
         if name.text in keywords():
-            self._error(at or _start(name.span), codes.KEYWORD_AS_NAME, f"`{name.text}` is a keyword and cannot be used as a name",
+            self._error(at or _start(name.span), codes.KEYWORD_AS_NAME,
+                        f"`{name.text}` is a keyword and cannot be used as a name",
                         name.span, f"choose another name, e.g. `{name.text}_1`")
         return name
 
@@ -236,7 +243,7 @@ class _ToAst(Transformer_NonRecursive):
             # The NUM pattern's `\d` also matches other scripts' digits (`၅`, `٠.٦٣`), which
             # Fraction would read as 5 and 0.63: refuse them rather than guess.
             i = next(i for i, ch in enumerate(text) if not ch.isascii())
-            where = Span(self.file, tok.line, tok.column + i, tok.line, tok.column + i + 1)
+            where = Span(self.file, _at(tok.line), _at(tok.column) + i, _at(tok.line), _at(tok.column) + i + 1)
             self._error(at, codes.UNEXPECTED_CHARACTER, f"unexpected character {text[i]!r} in number {text}", where,
                         "write numbers with the digits 0-9")
             return None
@@ -269,7 +276,8 @@ class _ToAst(Transformer_NonRecursive):
             d = self._decimal(at, bottom, fraction_part=True)
             text = f"{top}/{bottom}"
             if d == 0:
-                self._error(at, codes.DIVISION_BY_ZERO, f"{text} divides by zero", lit.span, "a fraction's denominator must not be 0")
+                self._error(at, codes.DIVISION_BY_ZERO, f"{text} divides by zero", lit.span,
+                            "a fraction's denominator must not be 0")
             elif value is not None and d is not None:
                 value = value / d
                 lowest = 0 if tick and _whole(top) and _whole(bottom) else MIN_MAGNITUDE
@@ -474,7 +482,7 @@ def _limit_rule_depth(tree: Tree) -> None:
     LALR builds it left-nested, and its left spine is walked here without counting."""
     todo: list[tuple[Tree, int, int]] = []  # (parent, index of the child, depth of the child)
     for decl in tree.children:
-        for i, item in enumerate(decl.children):
+        for item in decl.children:
             if isinstance(item, Tree) and item.data == "valid_decl":
                 todo.append((item, 0, 0))
     while todo:
@@ -512,7 +520,7 @@ def parse_text(text: str, file: str = "<string>") -> ast.Module:
     except UnexpectedInput as e:
         raise GaitError([_syntax_diagnostic(e, text, file)]) from None
     except _GluedKeyword as e:
-        raise GaitError([_glued_diagnostic(e.keyword.start_pos, str(e.keyword), text, file)]) from None
+        raise GaitError([_glued_diagnostic(_at(e.keyword.start_pos), str(e.keyword), text, file)]) from None
     _limit_rule_depth(tree)
     to_ast = _ToAst(file)
     module = to_ast.transform(tree)
@@ -532,7 +540,9 @@ def _position(text: str, pos: int) -> tuple[int, int]:
 
 def _glued_diagnostic(pos: int, keyword: str, text: str, file: str) -> Diagnostic:
     """`legs`, `leg1`, `validwhen`: a keyword with letters or digits stuck to it."""
-    word = _WORD.match(text, pos).group(0)
+    m = _WORD.match(text, pos)
+    assert m is not None  # (the keyword itself matches)
+    word = m.group(0)
     line, col = _position(text, pos)
     span = Span(file, line, col, line, col + len(word))
     rest = word[len(keyword):]
@@ -639,19 +649,20 @@ def _unknown_shape_kind(text: str, pos: int, file: str) -> Diagnostic | None:
     else:
         hint = ("write `buehler(sweep 40 deg, center 0 deg)` (rotary joints) or `keyframes linear "
                 "{ stance 0: ANGLE … }`; a plain name refers to a `shape NAME = …` declaration")
-    return diag(codes.UNEXPECTED_TOKEN, f"unknown shape kind `{word}`; shapes are `buehler(…)` or `keyframes …`", span, hint)
+    return diag(codes.UNEXPECTED_TOKEN,
+                f"unknown shape kind `{word}`; shapes are `buehler(…)` or `keyframes …`", span, hint)
 
 
-def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
+def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:  # noqa: C901  (one case per kind of mistake, in the order they are told apart)
     line, col = max(1, e.line or 1), max(1, e.column or 1)
     if isinstance(e, UnexpectedCharacters):
-        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else ""
+        pos = _at(e.pos_in_stream)
+        ch = text[pos] if pos < len(text) else ""
         span = Span(file, line, col, line, col + 1)
         allowed = set(e.allowed or ())
         if ch == '"':
             return diag(codes.UNEXPECTED_TOKEN, "unterminated or misplaced string", span,
                         "strings are written in double quotes on one line")
-        pos = e.pos_in_stream
         glued = _glued_before(pos, text, file)
         if glued is not None:
             return glued
@@ -675,8 +686,8 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str) -> Diagnostic:
         span = Span(file, line, col, line, col + 1)
         exp = _describe_expected(getattr(e, "expected", None) or ())
         opened = _unclosed_brace(text)
-        hint = (f"the `{{` at line {opened[0]}, column {opened[1]} is never closed: add `}}`" if opened
-                else "the file ends in the middle of a declaration")
+        hint: str | None = (f"the `{{` at line {opened[0]}, column {opened[1]} is never closed: add `}}`"
+                            if opened else "the file ends in the middle of a declaration")
         return diag(codes.UNEXPECTED_EOF, "unexpected end of file" + (f"; expected {', '.join(exp)}" if exp else ""),
                     span, hint)
     assert isinstance(e, UnexpectedToken)

@@ -22,6 +22,7 @@ SVG hash salt, fixed fonts and sizes.
 from __future__ import annotations
 
 import io
+import itertools
 import math
 from fractions import Fraction
 from typing import Sequence
@@ -137,7 +138,7 @@ def wrap_path(x: np.ndarray, theta: np.ndarray, lo: float):
     ys: list[float] = []
     wraps: list[tuple[float, float, float]] = []
     start = 0
-    for c in np.nonzero(np.diff(n))[0]:
+    for c in np.nonzero(np.diff(n))[0].tolist():
         xs.extend(x[start:c + 1].tolist())
         ys.extend(w[start:c + 1].tolist())
         if abs(n[c + 1] - n[c]) == 1:
@@ -224,7 +225,7 @@ def _new_figure(width: float, height: float):
 
 def _phase_ticks(ax, breaks: Sequence[float]) -> None:
     ticks = sorted(set(round(b, 12) for b in breaks))
-    if len(ticks) <= 14 and all(b - a >= 0.035 for a, b in zip(ticks, ticks[1:])):
+    if len(ticks) <= 14 and all(b - a >= 0.035 for a, b in itertools.pairwise(ticks)):
         ax.set_xticks(ticks)
         ax.set_xticklabels([f"{t:.3g}" for t in ticks])
 
@@ -281,7 +282,7 @@ def draw_leg_panels(fig, gs, a) -> list:
     robot = g.robot
     lows: dict[int, float] = {}
     paths: dict[tuple[int, int], tuple] = {}
-    for j, joint in enumerate(robot.joints):
+    for j in range(len(robot.joints)):
         stance_angles = []
         for i in range(len(robot.legs)):
             x, th = gait_leg_path(a, i, j)
@@ -292,9 +293,9 @@ def draw_leg_panels(fig, gs, a) -> list:
             stance_angles.append(th[m])
         allst = np.concatenate(stance_angles)
         lows[j] = window_low(allst, np.ones(len(allst), dtype=bool))
-    axes = []
+    axes: list = []  # matplotlib Axes (untyped: matplotlib is imported lazily)
     first = None
-    for r, i in enumerate(panel_order(robot)):
+    for i in panel_order(robot):
         for j, joint in enumerate(robot.joints):
             ax = fig.add_subplot(gs[len(axes), 0], sharex=first)
             first = first or ax
@@ -324,7 +325,8 @@ def draw_footfalls(ax, robot, spans_per_leg: Sequence[Sequence[Span]], x0: float
     for gi, legs in enumerate(groups):
         for i in legs:
             bars = [(float(a), float(b - a)) for a, b in spans_per_leg[i]]
-            ax.broken_barh(bars, (y - 0.35, 0.7), facecolors="#2b2b2b", edgecolors="none", gid=f"footfall:{robot.legs[i].id}")
+            ax.broken_barh(bars, (y - 0.35, 0.7), facecolors="#2b2b2b", edgecolors="none",
+                           gid=f"footfall:{robot.legs[i].id}")
             ticks.append(y)
             leg = robot.legs[i]
             labels.append(f"{leg.id}" + (f"  {leg.label}" if leg.label else ""))
@@ -357,7 +359,7 @@ def draw_stance_count(ax, intervals: Sequence[Interval], violations, rule, n_leg
         ax.axhline(float(k), color=THRESHOLD, lw=1.2, ls="--", gid="threshold", label=f"rule: stance {op} {k}")
     if violations:
         ax.plot([], [], color=INVALID_FACE, alpha=0.5, lw=6, label="invalid")
-    for a, b, c in zip(xf, xf[1:], cs):
+    for a, b, c in zip(xf, xf[1:], cs):  # noqa: B905  (one colour per gap between x values)
         if (b - a) / max(float(x1 - x0), 1e-12) >= 0.04:
             ax.text((a + b) / 2, c + 0.15, str(c), ha="center", va="bottom", fontsize=8, color=LINE)
     ax.set_xlim(float(x0), float(x1))
@@ -397,7 +399,7 @@ def gait_figure(a, parts: Sequence[str] = ("legs", "footfall", "stance")):
         row = rows
         share = axes[0] if axes else None
         last = None
-        spans = [leg_stance_pieces(o, d) for o, d in zip(g.offsets, g.duties)]
+        spans = [leg_stance_pieces(o, d) for o, d in zip(g.offsets, g.duties, strict=True)]
         if "footfall" in parts:
             ax = fig.add_subplot(gs[row, :], sharex=share)
             share = share or ax
@@ -486,8 +488,8 @@ def transition_figure(ta, sampler=None, samples: int = 2000):
         ax.axvline(float(dur), color="black", lw=1.0, ls=":", gid="transition-end")
         top = fig.axes[0]
         if nj:
-            top.set_title("shaded: stance   ·   dark: retimed flight   ·   purple: stance pause   ·   dashed: wrap-around",
-                          loc="right", pad=2, fontsize=8, color="#555555")
+            top.set_title("shaded: stance   ·   dark: retimed flight   ·   purple: stance pause   ·   "
+                          "dashed: wrap-around", loc="right", pad=2, fontsize=8, color="#555555")
         for x, text in ((float(lo) / 2, t.source_gait.name), (float(dur) / 2, "transition"),
                         ((float(dur) + float(hi)) / 2, t.target_gait.name)):
             top.annotate(text, (x, 1.0), xycoords=("data", "axes fraction"), xytext=(0, 12),

@@ -179,7 +179,7 @@ def _a_b(ta: TransitionAnalysis):
             t.target_gait, t.target_phase, t.target_period)
 
 
-def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> TransitionAnalysis:
+def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> TransitionAnalysis:  # noqa: C901  (each check of a switch reports and moves on; splitting it is a change of its own)
     """Check a transition fully: switch instants, pauses, speeds, validity at every instant."""
     A, B = t.source_gait, t.target_gait
     aA, aB = gaits[A.name], gaits[B.name]
@@ -194,13 +194,15 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
         if sw.kind in ("flight", "lift"):
             dA, dB = A.duties[i], B.duties[i]
             if sw.kind == "flight" and dB == 0:
-                ds.append(diag(codes.NOT_A_TOUCHDOWN, f"leg {leg} never touches down in {B.name!r} (duty 0), so it cannot touch down "
+                ds.append(diag(codes.NOT_A_TOUCHDOWN,
+                               f"leg {leg} never touches down in {B.name!r} (duty 0), so it cannot touch down "
                                f"at {float(t2):.6g} s", sw.span,
                                f"write `leg {leg} lift {_t(t1)} -> T2`: it lifts off and joins {B.name!r}'s flight at "
                                "T2, the start of its cycle there"))
                 continue
             if sw.kind == "lift" and dB != 0:
-                ds.append(diag(codes.NOT_A_TOUCHDOWN, f"`lift` is for a leg the target gait never lands, but {B.name!r} lands leg "
+                ds.append(diag(codes.NOT_A_TOUCHDOWN,
+                               f"`lift` is for a leg the target gait never lands, but {B.name!r} lands leg "
                                f"{leg} (duty {float(dB):g})", sw.span,
                                f"write `leg {leg} flight LIFTOFF -> TOUCHDOWN`"))
                 continue
@@ -208,7 +210,8 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
             # lands leaves A's flight at the start of its cycle (phase = its offset)
             lift = t1 if dA == 1 else nearest_event(t1, a0, TA, A.offsets[i] + dA)
             if abs(lift - t1) > MATCH_TOLERANCE:
-                ds.append(diag(codes.NOT_A_LIFTOFF, f"leg {leg} lifts off at {float(t1):.6g} s, but in {A.name!r} it lifts off "
+                ds.append(diag(codes.NOT_A_LIFTOFF,
+                               f"leg {leg} lifts off at {float(t1):.6g} s, but in {A.name!r} it lifts off "
                                f"at {float(lift):.6g} s (nearest)", sw.span,
                                f"liftoffs of leg {leg} are {float(A.duties[i] * TA):.6g} s after its touchdowns, "
                                f"every {float(TA):.6g} s"))
@@ -217,28 +220,33 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
             # the start of the leg's B cycle
             td = t2 if dB == 1 else nearest_event(t2, b0, TB, B.offsets[i])
             if abs(td - t2) > MATCH_TOLERANCE:
-                ds.append(diag(codes.NOT_A_TOUCHDOWN, f"leg {leg} touches down at {float(t2):.6g} s, but in {B.name!r} it touches "
+                ds.append(diag(codes.NOT_A_TOUCHDOWN,
+                               f"leg {leg} touches down at {float(t2):.6g} s, but in {B.name!r} it touches "
                                f"down at {float(td):.6g} s (nearest)", sw.span,
                                f"touchdowns of leg {leg} in {B.name!r} come every {float(TB):.6g} s"))
                 continue
             if td < lift:
-                ds.append(diag(codes.TOUCHDOWN_BEFORE_LIFTOFF, f"leg {leg} touches down ({float(td):.6g} s) before it lifts off "
+                ds.append(diag(codes.TOUCHDOWN_BEFORE_LIFTOFF,
+                               f"leg {leg} touches down ({float(td):.6g} s) before it lifts off "
                                f"({float(lift):.6g} s)", sw.span))
                 continue
             floor, whose = flight_floor(A, B, TA, TB, i, sw.kind)
             if td - lift < floor - MATCH_TOLERANCE:
-                ds.append(diag(codes.FLIGHT_TOO_SHORT, f"leg {leg}'s flight lasts {float(td - lift):.6g} s, shorter than its floor "
+                ds.append(diag(codes.FLIGHT_TOO_SHORT,
+                               f"leg {leg}'s flight lasts {float(td - lift):.6g} s, shorter than its floor "
                                f"{float(floor):.6g} s ({whose})", sw.span,
                                f"give it at least {float(floor):.6g} s (docs/language.md §8.1)"))
                 continue
             snapped.append(LegSwitch(leg=i, kind=sw.kind, start=lift, end=td, span=sw.span))
         else:
             if not in_gait_stance(A, i, a0, TA, t1, closed=True):
-                ds.append(diag(codes.PAUSE_DOES_NOT_JOIN, f"leg {leg} is not in stance in {A.name!r} at {float(t1):.6g} s, so it "
+                ds.append(diag(codes.PAUSE_DOES_NOT_JOIN,
+                               f"leg {leg} is not in stance in {A.name!r} at {float(t1):.6g} s, so it "
                                "cannot pause there", sw.span, "a pause starts while the leg is in stance"))
                 continue
             if not in_gait_stance(B, i, b0, TB, t2):
-                ds.append(diag(codes.PAUSE_DOES_NOT_JOIN, f"leg {leg} is not in stance in {B.name!r} at {float(t2):.6g} s, so the "
+                ds.append(diag(codes.PAUSE_DOES_NOT_JOIN,
+                               f"leg {leg} is not in stance in {B.name!r} at {float(t2):.6g} s, so the "
                                "pause cannot end there", sw.span, "a pause ends inside the target gait's stance"))
                 continue
             snapped.append(LegSwitch(leg=i, kind="pause", start=t1, end=t2, span=sw.span))
@@ -247,11 +255,13 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
     last = max(s.end for s in snapped)
     longest = max(t.end, last)
     if longest / min(TA, TB) > MAX_CYCLES:
-        ds.append(diag(codes.TRANSITION_TOO_LONG, f"the transition lasts {float(longest):.4g} s, over {MAX_CYCLES} cycles of its gaits",
+        ds.append(diag(codes.TRANSITION_TOO_LONG,
+                       f"the transition lasts {float(longest):.4g} s, over {MAX_CYCLES} cycles of its gaits",
                        t.span, "a transition lasts a few cycles; check the units of its times"))
         return TransitionAnalysis(t, aA, aB, snapped, None, t.end, [], ds)
     if t.end < last - MATCH_TOLERANCE:
-        ds.append(diag(codes.END_BEFORE_LAST_SWITCH, f"end {float(t.end):.6g} s is before the last switch ({float(last):.6g} s)",
+        ds.append(diag(codes.END_BEFORE_LAST_SWITCH,
+                       f"end {float(t.end):.6g} s is before the last switch ({float(last):.6g} s)",
                        t.span, f"write `end {float(last):.6g} s` or later"))
         return TransitionAnalysis(t, aA, aB, snapped, None, t.end, [], ds)
     end = max(t.end, last)
@@ -273,11 +283,13 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
     if stance is not None and stance.violations:
         v = stance.violations[0]
         more = len(stance.violations) - 1
-        ds.append(diag(codes.TRANSITION_INVALID, f"transition {t.name!r} is invalid: {v.reason} on [{float(v.start):.6g} s, "
+        ds.append(diag(codes.TRANSITION_INVALID,
+                       f"transition {t.name!r} is invalid: {v.reason} on [{float(v.start):.6g} s, "
                        f"{float(v.end):.6g} s) with legs {{{', '.join(legs_of(robot, v.mask))}}} down"
                        + (f" (and {more} more)" if more else ""), t.span,
                        f"the rule is `{stance.rule}`"))
-    if aA.curves is not None and aB.curves is not None and (aA.curves or not robot.joints) and (aB.curves or not robot.joints):
+    if (aA.curves is not None and aB.curves is not None
+            and (aA.curves or not robot.joints) and (aB.curves or not robot.joints)):
         ta.plans = [_plan(ta, s) for s in snapped]
         _check_flight_speeds(ta)
         _check_pause_angles(ta)
@@ -338,7 +350,9 @@ def _plan(ta: TransitionAnalysis, s: LegSwitch) -> LegPlan:
     i = s.leg
     fa = float((1 - A.duties[i]) * TA)
     fb = float((1 - B.duties[i]) * TB)
-    shifts, offsets, profiles = [], [], []
+    shifts: list[float] = []
+    offsets: list[float] = []
+    profiles: list[FlightProfile | None] = []
     for j, joint in enumerate(ta.transition.robot.joints):
         held = _angle_a(ta, i, j, s)
         th_b = gait_angles(ta.target, i, j, b0, TB, np.array([float(s.end)]))[0][0]
@@ -393,7 +407,8 @@ def _check_flight_speeds(ta: TransitionAnalysis) -> None:
             peak = plan.profiles[j].peak_rate / length if length > 0 else math.inf
             if peak > joint.max_speed * (1 + 1e-9):
                 ta.diagnostics.append(diag(
-                    codes.FLIGHT_TOO_FAST, f"leg {robot.legs[s.leg].id}'s retimed flight reaches {peak:.4g} rad/s on joint "
+                    codes.FLIGHT_TOO_FAST,
+                    f"leg {robot.legs[s.leg].id}'s retimed flight reaches {peak:.4g} rad/s on joint "
                     f"{joint.name}; its max speed is {joint.max_speed:.4g} rad/s", s.span or ta.span,
                     "give the flight more time (a later touchdown)"))
 
@@ -418,13 +433,15 @@ def _check_flight_joins(ta: TransitionAnalysis) -> None:
             end = float(prof.evaluate(np.array([1.0]))[0][0]) + plan.offsets[j]
             held = _angle_a(ta, s.leg, j, s)
             th_b = float(gait_angles(ta.target, s.leg, j, b0, TB, np.array([float(s.end)]))[0][0]) + plan.b_shift[j]
-            gaps = [("at its liftoff", abs(held - start), held, start), ("at its touchdown", abs(end - th_b), end, th_b)]
+            gaps = [("at its liftoff", abs(held - start), held, start),
+                    ("at its touchdown", abs(end - th_b), end, th_b)]
             if s.end == s.start:
                 gaps.append(("in no time", abs(end - start), start, end))
             for where, gap, x, y in gaps:
                 if gap > JOIN_TOLERANCE:
                     ta.diagnostics.append(diag(
-                        codes.FLIGHT_TOO_SHORT, f"leg {robot.legs[s.leg].id}'s {s.kind} jumps {math.degrees(gap):.4g}° on joint "
+                        codes.FLIGHT_TOO_SHORT,
+                        f"leg {robot.legs[s.leg].id}'s {s.kind} jumps {math.degrees(gap):.4g}° on joint "
                         f"{joint.name} {where} ({math.degrees(x):.4g}° to {math.degrees(y):.4g}°)",
                         s.span or ta.span,
                         "a flight starts at a liftoff and ends at a touchdown of the gaits, where the angles meet; "
@@ -444,7 +461,8 @@ def _check_target_speed(ta: TransitionAnalysis) -> None:
         peak = max(ta.target.curves[i][j].max_rate() for i in range(len(robot.legs))) / float(TB)
         if peak > joint.max_speed * (1 + 1e-9):
             ta.diagnostics.append(diag(
-                codes.TARGET_TOO_FAST, f"at the target period {float(TB):.4g} s, {B.name!r} drives joint {joint.name} at "
+                codes.TARGET_TOO_FAST,
+                f"at the target period {float(TB):.4g} s, {B.name!r} drives joint {joint.name} at "
                 f"{peak:.4g} rad/s; its max speed is {joint.max_speed:.4g} rad/s", ta.span,
                 f"a target period of at least {float(TB) * peak / joint.max_speed:.4g} s keeps it within the limit"))
 
@@ -464,7 +482,8 @@ def _check_pause_angles(ta: TransitionAnalysis) -> None:
             tol = abs(v_b[0]) * float(MATCH_TOLERANCE) + 1e-6
             if gap > tol:
                 ta.diagnostics.append(diag(
-                    codes.PAUSE_DOES_NOT_JOIN, f"leg {robot.legs[s.leg].id} pauses at {math.degrees(held):.4g}° on joint {joint.name}, "
+                    codes.PAUSE_DOES_NOT_JOIN,
+                    f"leg {robot.legs[s.leg].id} pauses at {math.degrees(held):.4g}° on joint {joint.name}, "
                     f"but {B.name!r} has it at {math.degrees(th_b[0] + plan.b_shift[j]):.4g}° at "
                     f"{float(s.end):.6g} s", s.span or ta.span,
                     "end the pause when the target gait's stance reaches the held angle"))

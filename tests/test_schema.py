@@ -11,14 +11,21 @@ import subprocess
 import sys
 
 import pytest
+from conftest import ROOT, cli_imports, run_gaitc
 from pydantic import BaseModel, ValidationError
 
 from gaitdsl.api import check, compile_paths
 from gaitdsl.cli import _document
-from gaitdsl.document import (SCHEMAS, CompiledGait, CompiledTransition, Diagnostic, Document, GaitReport,
-                              TransitionDocument, TransitionReport)
-
-from conftest import ROOT, cli_imports, run_gaitc
+from gaitdsl.document import (
+    SCHEMAS,
+    CompiledGait,
+    CompiledTransition,
+    Diagnostic,
+    Document,
+    GaitReport,
+    TransitionDocument,
+    TransitionReport,
+)
 
 LIBRARIES = [str(ROOT / "gaits" / "rhex"), str(ROOT / "gaits" / "rise")]
 

@@ -6,7 +6,6 @@ Install the extra and run them with: pip install -e '.[sim,test]' && pytest -m s
 import json
 
 import pytest
-
 from conftest import ROOT, run_gaitc
 
 ENV = {"PYTHONPATH": str(ROOT), "MUJOCO_GL": "egl"}
@@ -77,7 +76,8 @@ def test_tripod_walks_forward_at_a_plausible_speed(tripod):
     assert r["final_x_m"] > 0.5
     # it walks straight: open loop, its two tripods' yaw kicks cancel (the C legs roll on their
     # arc; with them bulging forward it veered by up to 70 degrees, docs/sim.md)
-    assert abs(r["yaw_change_deg"]) < 10 and abs(r["lateral_drift_m"]) < 0.15, (r["yaw_change_deg"], r["lateral_drift_m"])
+    assert abs(r["yaw_change_deg"]) < 10 and abs(r["lateral_drift_m"]) < 0.15, \
+        (r["yaw_change_deg"], r["lateral_drift_m"])
     assert not r["fell"] and r["body_ground_contact_fraction"] == 0.0
     assert r["min_body_height_m"] > 0.1  # standing on its legs, not dragging its belly
     assert r["roll_max_deg"] < 30 and r["pitch_max_deg"] < 30
@@ -116,7 +116,8 @@ def test_generated_transition_does_not_topple_the_body(sim, tmp_path):
     assert g.returncode == 0, g.stderr
     r = simulate(sim, out, "tripod_to_stair")
     t = r["transition"]
-    assert t["started_at_s"] is not None and t["ended_at_s"] == pytest.approx(t["started_at_s"] + t["duration_s"], abs=2e-3)
+    assert t["started_at_s"] is not None
+    assert t["ended_at_s"] == pytest.approx(t["started_at_s"] + t["duration_s"], abs=2e-3)
     assert t["started_at_s"] >= t["requested_at_s"]
     assert not r["fell"]
     d = t["during"]

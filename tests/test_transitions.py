@@ -1,6 +1,5 @@
 """Transitions (SPEC §3.5, §5): the search, the independent checker, and the CLI."""
 
-import itertools
 import math
 from fractions import Fraction as F
 
@@ -11,8 +10,7 @@ from hypothesis import strategies as st
 
 import gaitdsl
 from gaitdsl.rules import Evaluator
-from gaitdsl.stance import sweep
-from gaitdsl.timeline import sample_transition, stance_pieces_in_time, transition_table
+from gaitdsl.timeline import sample_transition, transition_table
 from gaitdsl.transition import NoTransition, recheck, search, transition_source
 from gaitdsl.transition.reference import grid_best
 

@@ -76,7 +76,8 @@ def gait(ctx: Context, d: ast.GaitDecl) -> Gait | None:
     for s in d.settings:
         _setting(ctx, parts, s, key)
     if parts.period is None and not parts.set_anywhere("period"):
-        col.add(codes.MISSING_SETTING, f"gait {d.name.text!r} has no period", d.name.span, "add `period 0.5 s` or `frequency 2 Hz`")
+        col.add(codes.MISSING_SETTING,
+                f"gait {d.name.text!r} has no period", d.name.span, "add `period 0.5 s` or `frequency 2 Hz`")
     final = {k: _final_vector(col, d.name, parts, k) for k in VECTORS}
     shape_table = _shape_table(col, d.name, parts, final["duty"])
     if final["duty"] is not None:
@@ -86,10 +87,12 @@ def gait(ctx: Context, d: ast.GaitDecl) -> Gait | None:
     rule, rule_span = override(col, d.rules, robot)
     if len(col.errors) > n0:
         return None
+    offsets, duties = final["offset"], final["duty"]
+    assert parts.period is not None and offsets is not None and duties is not None  # (else an error above)
     return Gait(name=d.name.text, source=ctx.display(key), span=d.name.span, robot=robot,
-                period=parts.period, offsets=tuple(o % 1 for o in final["offset"]), duties=tuple(final["duty"]),
+                period=parts.period, offsets=tuple(o % 1 for o in offsets), duties=tuple(duties),
                 strides=tuple(final["stride"]) if final["stride"] else None,
-                shapes=tuple(tuple(r) for r in shape_table), rule=rule, rule_span=rule_span,
+                shapes=tuple(tuple(cast("list[Shape]", r)) for r in shape_table), rule=rule, rule_span=rule_span,
                 dynamic=isinstance(rule, R.Always))
 
 
@@ -139,7 +142,8 @@ def _period(col: Collector, parts: _Parts, key: str, value: ast.Values) -> None:
     if v is None:
         return
     if v <= 0:
-        col.add(codes.NON_POSITIVE_PERIOD, f"{key} must be positive", value.span, "write e.g. `period 0.5 s` or `frequency 2 Hz`")
+        col.add(codes.NON_POSITIVE_PERIOD,
+                f"{key} must be positive", value.span, "write e.g. `period 0.5 s` or `frequency 2 Hz`")
         return
     parts.period = v if key == "period" else 1 / v
 
@@ -154,7 +158,8 @@ def _vector(col: Collector, parts: _Parts, key: str, value: ast.Values, leg_inde
     n = len(parts.ids)
     if leg_index is not None:
         if len(vals) != 1:
-            col.add(codes.WRONG_VALUE_COUNT, f"leg {parts.ids[leg_index]} {key} takes one value, got {len(vals)}", value.span,
+            col.add(codes.WRONG_VALUE_COUNT,
+                    f"leg {parts.ids[leg_index]} {key} takes one value, got {len(vals)}", value.span,
                     f"`leg ID {key} X` sets one leg; give all legs at once with `{key} X1 X2 …`")
             return
         parts.per_leg[key][leg_index] = vals[0]
@@ -167,7 +172,7 @@ def _vector(col: Collector, parts: _Parts, key: str, value: ast.Values, leg_inde
 
 def _duty_out_of_range(col: Collector, value: ast.Values, vals: list) -> bool:
     """G305 for every duty factor outside [0, 1]; whether there was one."""
-    bad = [num for num, x in zip(value.nums, vals) if not 0 <= x <= 1]
+    bad = [num for num, x in zip(value.nums, vals, strict=False) if not 0 <= x <= 1]
     for num in bad:
         col.add(codes.DUTY_OUT_OF_RANGE, f"duty factor {num.text} is outside [0, 1]", num.span,
                 "δ is the fraction of the cycle the leg spends in stance")

@@ -104,10 +104,12 @@ def _joint(col: Collector, it: ast.JointDecl, parts: _Parts) -> None:
         return
     lo = hi = speed = None
     if it.kind == "limited":
+        assert it.lo is not None and it.hi is not None  # (the grammar writes both for `limited`)
         lo = one(col, it.lo, "angle", "joint limit")
         hi = one(col, it.hi, "angle", "joint limit")
         if lo is not None and hi is not None and not lo < hi:
-            col.add(codes.BAD_SHAPE_PARAMETER, f"joint limits must be increasing, got ({lo:.6g}, {hi:.6g}) rad", it.span,
+            col.add(codes.BAD_SHAPE_PARAMETER,
+                    f"joint limits must be increasing, got ({lo:.6g}, {hi:.6g}) rad", it.span,
                     "write limited(LOW, HIGH) with LOW < HIGH")
     if it.max_speed is not None:
         speed = one(col, it.max_speed, "speed", "max speed")

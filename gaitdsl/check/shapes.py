@@ -62,10 +62,12 @@ def _buehler(ctx: Context, expr: ast.Buehler) -> Shape | None:
                 vals[a.name.text] = v
     for need in BUEHLER_PARAMETERS:
         if need not in vals and ok:
-            col.add(codes.BAD_SHAPE_PARAMETER, f"buehler() needs `{need}`", expr.span, "write e.g. buehler(sweep 40 deg, center 0 deg)")
+            col.add(codes.BAD_SHAPE_PARAMETER,
+                    f"buehler() needs `{need}`", expr.span, "write e.g. buehler(sweep 40 deg, center 0 deg)")
             ok = False
     if ok and not 0 < vals["sweep"] < 2 * math.pi:
-        col.add(codes.BAD_SHAPE_PARAMETER, f"buehler sweep must be between 0 and 360 deg, got {math.degrees(vals['sweep']):.6g} deg",
+        col.add(codes.BAD_SHAPE_PARAMETER,
+                f"buehler sweep must be between 0 and 360 deg, got {math.degrees(vals['sweep']):.6g} deg",
                 expr.span, "the leg sweeps S in stance and 360° − S in flight")
         ok = False
     if not ok:
@@ -132,18 +134,18 @@ def keyframes_in_range(ctx: Context, gait: str, robot: Robot, table: list[list[S
 def _out_of_range(ctx: Context, joint: Joint, sh: Shape | None, duty) -> tuple | None:
     """(joint name, message, span, hint) when shape `sh` of one leg has written keyframes
     outside `joint`'s range; legs with the same problem are reported together."""
-    if joint.kind != "limited" or joint.lower is None or sh is None or sh.kind == "buehler":
+    if joint.kind != "limited" or joint.lower is None or joint.upper is None or sh is None or sh.kind == "buehler":
         return None
     written = ctx.keyframes_written.get(id(sh))
     if written is None or written.shape is not sh:
         return None
     lo, hi = joint.lower, joint.upper
     used = {"stance": duty > 0, "flight": duty < 1}  # as shapes.build_curve
-    bad = [k for k, (part, _, ang) in zip(written.source.keys, sh.keys)
+    bad = [k for k, (part, _, ang) in zip(written.source.keys, sh.keys, strict=False)
            if used[part] and not lo - 1e-12 <= ang <= hi + 1e-12]
     if not bad:
         return None
-    shown = ", ".join(f"`{k.part} {k.at.text}: {k.angle.text} {k.unit.name}`" for k in bad[:3])
+    shown = ", ".join(f"`{k.part} {k.at.text}: {k.angle.text} {k.unit.name if k.unit else ''}`" for k in bad[:3])
     shown += " …" if len(bad) > 3 else ""
     rng = f"[{math.degrees(lo):.4g}°, {math.degrees(hi):.4g}°]"
     message = f"keyframe{'s' * (len(bad) > 1)} {shown} {'are' if len(bad) > 1 else 'is'} outside its range {rng}"
@@ -156,6 +158,7 @@ def shape_hint(joint: Joint, duties: list | None) -> str:
     j = joint.name
     inner = duties is None or all(0 < x < 1 for x in duties)
     if joint.kind == "limited":
+        assert joint.lower is not None and joint.upper is not None  # (a limited joint has both)
         lo, hi = math.degrees(joint.lower), math.degrees(joint.upper)
         a, b = f"{lo + (hi - lo) / 4:.4g}", f"{hi - (hi - lo) / 4:.4g}"
         keys = (f"stance 0: {a} deg stance 1: {b} deg flight 1: {a} deg" if inner
@@ -165,6 +168,7 @@ def shape_hint(joint: Joint, duties: list | None) -> str:
     if inner:
         return (f"add `shape {j} = buehler(sweep 40 deg, center 0 deg)`, or keyframes: `shape {j} = keyframes "
                 "linear { stance 0: -20 deg stance 1: 20 deg flight 1: 340 deg }` (one revolution per cycle)")
+    assert duties is not None  # (`inner` when there are none)
     has0, has1 = any(x == 0 for x in duties), any(x == 1 for x in duties)
     keys = ("stance 0: -20 deg stance 1: 340 deg" if has1 and not has0 else
             "flight 0: -20 deg flight 1: 340 deg" if has0 and not has1 else

@@ -40,7 +40,9 @@ def transition(ctx: Context, d: ast.TransitionDecl) -> Transition | None:
     rule, rule_span = override(col, d.rules, robot)
     if len(col.errors) > n0 or None in (source, target, tper, end):
         return None
-    assert lines.source is not None and lines.target is not None  # (their gaits were found)
+    # (no error: every line and value was found)
+    assert lines.source is not None and lines.target is not None and source is not None and target is not None
+    assert tper is not None and end is not None
     return Transition(name=d.name.text, source=ctx.display(key), span=d.name.span, robot=robot,
                       source_gait=source, target_gait=target,
                       source_phase=lines.source.phase.value, target_phase=lines.target.phase.value,
@@ -62,10 +64,12 @@ def _lines(col: Collector, d: ast.TransitionDecl) -> _Lines:
     """The first of each required line (None when missing: G411); G306 for the others."""
     for label, items in (("from", d.source), ("to", d.target), ("target period", d.target_period), ("end", d.end)):
         if not items:
-            col.add(codes.MISSING_TRANSITION_SETTING, f"transition {d.name.text!r} has no `{label}` line", d.name.span, REQUIRED[label])
+            col.add(codes.MISSING_TRANSITION_SETTING,
+                    f"transition {d.name.text!r} has no `{label}` line", d.name.span, REQUIRED[label])
         for extra in items[1:]:
             col.add(codes.SET_TWICE, f"`{label}` is set twice", extra.span, "remove one of the two lines")
-    return _Lines(*(items[0] if items else None for items in (d.source, d.target, d.target_period, d.end)))
+    return _Lines(d.source[0] if d.source else None, d.target[0] if d.target else None,
+                  d.target_period[0] if d.target_period else None, d.end[0] if d.end else None)
 
 
 def _gait(ctx: Context, line: ast.GaitAt | None, robot: Robot, key: str) -> Gait | None:
@@ -75,7 +79,8 @@ def _gait(ctx: Context, line: ast.GaitAt | None, robot: Robot, key: str) -> Gait
     name = line.gait
     g = gait_ref(ctx, name, key)
     if g is not None and g.robot.name != robot.name:
-        ctx.col.add(codes.DIFFERENT_ROBOTS, f"gait {g.name!r} is on robot {g.robot.name!r}, not {robot.name!r}", name.span,
+        ctx.col.add(codes.DIFFERENT_ROBOTS,
+                    f"gait {g.name!r} is on robot {g.robot.name!r}, not {robot.name!r}", name.span,
                     "a transition joins two gaits of the same robot")
         return None
     return g
@@ -125,11 +130,13 @@ def _switch(col: Collector, s: ast.Switch, i: int, robot: Robot) -> LegSwitch | 
                 "use `flight`, or declare `stance pause allowed` in the robot")
         return None
     if t2 < t1:
-        col.add(codes.TOUCHDOWN_BEFORE_LIFTOFF, f"leg {s.leg.text} ends its {s.kind} at {float(t2):g} s, before it starts "
+        col.add(codes.TOUCHDOWN_BEFORE_LIFTOFF,
+                f"leg {s.leg.text} ends its {s.kind} at {float(t2):g} s, before it starts "
                 f"({float(t1):g} s)", s.span, "write `leg ID flight LIFTOFF -> TOUCHDOWN` with LIFTOFF ≤ TOUCHDOWN")
         return None
     if t1 < 0:
-        col.add(codes.NOT_A_LIFTOFF, f"leg {s.leg.text} switches at {float(t1):g} s, before the transition begins", s.span,
+        col.add(codes.NOT_A_LIFTOFF,
+                f"leg {s.leg.text} switches at {float(t1):g} s, before the transition begins", s.span,
                 "switch times count from the start of the transition (t = 0)")
         return None
     return LegSwitch(leg=i, kind=s.kind, start=t1, end=t2, span=s.span)

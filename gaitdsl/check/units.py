@@ -70,12 +70,14 @@ def unit_hint(bad: list[ast.Keyframe], lo: float, hi: float, rng: str) -> str:
     other = {"rad": "deg", "deg": "rad"}
     fixed = []
     for k in bad:
+        assert k.unit is not None  # (an angle without a unit stopped earlier: G302)
         alt = other[k.unit.name]
         if not lo - 1e-12 <= float(k.angle.value) * ANGLE[alt] <= hi + 1e-12:
             break
         fixed.append(f"`{k.part} {k.at.text}: {k.angle.text} {alt}`")
     else:
         k = bad[0]
+        assert k.unit is not None
         ang = float(k.angle.value) * ANGLE[k.unit.name]
         said = f"{math.degrees(ang):.4g}°" if k.unit.name == "rad" else f"{ang:.4g} rad"
         return (f"did you mean {', '.join(fixed[:3])}{' …' if len(fixed) > 3 else ''}? "

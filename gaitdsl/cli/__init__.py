@@ -21,6 +21,7 @@ __all__ = ["Fmt", "OutFmt", "app", "check_app", "check_out_folder", "main"]
 
 
 def main() -> None:  # console entry point
+    code: str | int | None
     try:
         app(prog_name="gaitc")
         code = 0

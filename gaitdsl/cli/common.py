@@ -112,19 +112,19 @@ def guard(fn):
         code = fn()
     except UsageError as e:
         typer.echo(f"gaitc: error: {e}", err=True)
-        raise typer.Exit(2)
+        raise typer.Exit(2) from None
     except typer.Exit:
         raise
     except KeyboardInterrupt:
         typer.echo("gaitc: interrupted", err=True)
-        raise typer.Exit(130)
+        raise typer.Exit(130) from None
     except BrokenPipeError:  # the reader went away (`gaitc check … | head`): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        raise typer.Exit(141)  # as a shell reports a process killed by SIGPIPE
+        raise typer.Exit(141) from None  # as a shell reports a process killed by SIGPIPE
     except Exception as e:  # pragma: no cover - a bug in gaitc, not the user's mistake
         if os.environ.get("GAITC_DEBUG"):
             raise
         typer.echo(f"gaitc: internal error: {type(e).__name__}: {e} (set GAITC_DEBUG=1 for details; "
                    "please report it)", err=True)
-        raise typer.Exit(3)
+        raise typer.Exit(3) from None
     raise typer.Exit(code)

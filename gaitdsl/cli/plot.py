@@ -60,7 +60,9 @@ def run_plot_cli(path: str | None, out: Path | None, name: str | None, all_dir: 
             raise UsageError(f"with --all, -o must be a folder; {out_dir} is a file")
     elif out is not None:
         fmt = _format_of(Path(out))
-    res = check([all_dir if all_dir is not None else path])
+    target = all_dir if all_dir is not None else path
+    assert target is not None
+    res = check([target])
     for d in res.diagnostics:
         _echo(format_text(d, res.sources), err=True)
     blocking = [d for d in res.errors if d.code not in INVALIDITY]
@@ -85,7 +87,7 @@ def run_plot_cli(path: str | None, out: Path | None, name: str | None, all_dir: 
     write_all(outputs)
     for p, _ in outputs:
         _echo(f"wrote {p}")
-    invalid = [n for n, _, _ in targets if not res.analyses[n].stance.valid]
+    invalid = [n for n, _, _ in targets if not (s := res.analyses[n].stance) or not s.valid]
     for n in invalid:
         _echo(f"gaitc: {n} is invalid; its figure marks the invalid intervals in red", err=True)
     return 1 if res.errors else 0

@@ -53,7 +53,7 @@ def transition_cmd(
     """Generate a verified transition from gait A to gait B (paper section IV-B).
 
     Exit status: 0 written; 1 a source error, an invalid gait, a bad --rule, gaits on different robots (G408) or no transition (G412, with a hint for the case); 2 bad usage.
-    """  # the exit-status paragraph is one line: the help reflows it
+    """  # noqa: E501  (the exit-status paragraph is one line: the help reflows it)
 
     def body() -> int:
         return run_transition_cli(a=a, b=b, from_=from_, to=to, out=out, fmt=format.value, all_dir=all_,

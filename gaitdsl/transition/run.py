@@ -80,7 +80,8 @@ def different_robots(res: Result, a_name: str, b_name: str, b_key: str, b_path: 
         robots = sorted({res.gaits[n].gait.robot.name for n in gaits_in(res, b_key)})
         hint = (f"{b_path} has no gait on robot {A.robot.name!r} (its gaits are on {', '.join(map(repr, robots))}); "
                 f"a transition joins two gaits of the same robot")
-    return diag(codes.DIFFERENT_ROBOTS, f"gait {B.name!r} is on robot {B.robot.name!r}, but the source gait {A.name!r} is on "
+    return diag(codes.DIFFERENT_ROBOTS,
+                f"gait {B.name!r} is on robot {B.robot.name!r}, but the source gait {A.name!r} is on "
                 f"{A.robot.name!r}", B.span, hint)
 
 
@@ -158,7 +159,8 @@ def one(res: Result, a_name: str, b_name: str, out_path: Path, name: str, settin
         return PairResult(diagnostics=[different_robots(res, a_name, b_name, b_key, b_path)])
     except UnwritableNumber as e:
         return PairResult(diagnostics=[diag(
-            codes.NUMBER_OUT_OF_RANGE, f"the transition from {a_name!r} to {b_name!r} cannot be written exactly: {e}", aB.gait.span,
+            codes.NUMBER_OUT_OF_RANGE,
+            f"the transition from {a_name!r} to {b_name!r} cannot be written exactly: {e}", aB.gait.span,
             "the gaits' numbers have too many large coprime denominators between them; "
             "round offsets, duties, periods or strides to shorter fractions")])
     except NoTransition as e:
@@ -167,7 +169,8 @@ def one(res: Result, a_name: str, b_name: str, out_path: Path, name: str, settin
         msg = f"no transition from {a_name!r} to {b_name!r}: {e.reason}"
         miss = f"best near miss: {e.near_miss}" if e.near_miss else None
         if not notes:
-            return PairResult(diagnostics=[diag(codes.NO_TRANSITION, msg + (f" ({miss})" if miss else ""), aB.gait.span, hint)])
+            return PairResult(diagnostics=[diag(codes.NO_TRANSITION,
+                                                msg + (f" ({miss})" if miss else ""), aB.gait.span, hint)])
         return PairResult(diagnostics=[diag(codes.NO_TRANSITION, msg, aB.gait.span, hint, [miss] if miss else [])])
     checked = recheck(text, out_path)
     ta = checked.transitions.get(name)
@@ -234,7 +237,7 @@ class EveryPair:
 
 
 # each worker loads the library once and searches the chunks of pairs it is given
-_WORKER: dict = {}
+_WORKER: dict[str, Result] = {}
 
 
 @dataclass(frozen=True)
