@@ -17,8 +17,7 @@ from . import ast, codes
 from .analysis import Analysis, GaitAnalysis, analyse
 from .check import Checked, build
 from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, SampledTable
-from .errors import Diagnostic, diag
-from .loader import UsageError
+from .errors import Diagnostic, UsageError, diag
 from .loader import load as load_files
 from .model import Robot
 from .rules import Rule

@@ -12,8 +12,14 @@ from typing import Any, Iterable
 
 from .codes import CODES, ErrorCode, Severity
 
-__all__ = ["CODES", "Collector", "Diagnostic", "ErrorCode", "GaitError", "Severity", "Span", "diag",
+__all__ = ["CODES", "Collector", "Diagnostic", "ErrorCode", "GaitError", "Severity", "Span", "UsageError", "diag",
            "errors_markdown", "format_json", "format_text"]
+
+
+class UsageError(Exception):
+    """The caller's mistake in how gaitc was asked (a missing path, a bad option value): exit
+    status 2 at the command line. Never raised for what a `.gait` file says: that is a
+    diagnostic."""
 
 
 @dataclass(frozen=True)

@@ -15,16 +15,12 @@ from functools import lru_cache
 from pathlib import Path
 
 from . import ast, codes
-from .errors import Collector, GaitError, Span
+from .errors import Collector, GaitError, Span, UsageError  # noqa: F401  (UsageError: also imported from here)
 from .parse import parse_text
 from .resources import bundled_names, library_root, resolve_bundled
 
 MAX_FILE_BYTES = 1024 * 1024  # 1 MiB: ~150k tokens, parsed in about 10 s; gait files are a few kB
 MAX_IMPORT_DEPTH = 64
-
-
-class UsageError(Exception):
-    """A bad command-line path (exit status 2), not a source error."""
 
 
 @dataclass

@@ -15,7 +15,7 @@ from conftest import ROOT, cli_imports, run_gaitc
 from pydantic import BaseModel, ValidationError
 
 from gaitdsl.api import check, compile_paths
-from gaitdsl.cli import _document
+from gaitdsl.cli.common import document as _document
 from gaitdsl.document import (
     SCHEMAS,
     CompiledGait,

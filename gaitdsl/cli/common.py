@@ -10,8 +10,7 @@ from pathlib import Path
 
 import typer
 
-from ..errors import format_text
-from ..loader import UsageError
+from ..errors import UsageError, format_text
 
 __all__ = ["Fmt", "OutFmt", "UsageError", "app", "check_app", "check_out_folder", "document", "emit_diagnostics",
            "guard", "Command"]

@@ -14,8 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .. import codes
-from ..errors import Diagnostic, diag
-from ..loader import UsageError
+from ..errors import Diagnostic, UsageError, diag
 from .problem import (
     DEFAULT_MAX_CYCLES,
     MAX_MAX_CYCLES,

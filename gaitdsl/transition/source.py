@@ -141,7 +141,7 @@ def parse_order(spec: str | None, robot: Robot) -> list[list[int]] | None:
     Every leg of the robot is named exactly once; an empty group (`1 2,, 3`) is refused."""
     if not spec:
         return None
-    from ..loader import UsageError
+    from ..errors import UsageError
 
     ids = robot.leg_ids
     groups: list[list[int]] = []
