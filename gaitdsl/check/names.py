@@ -3,10 +3,13 @@ did-you-mean hints of G203–G208."""
 
 from __future__ import annotations
 
+from typing import TypeVar
+
 from .. import ast, codes
 from ..model import Gait, Robot
 from .context import Context, Declared
 
+T = TypeVar("T")
 
 def kind_of(d: ast.Decl) -> str:
     """`robot`, `shape`, `gait` or `transition`, from the declaration's node type."""
@@ -99,20 +102,21 @@ def declared_elsewhere(ctx: Context, robot: str, key: str) -> str | None:
 def robot_ref(ctx: Context, ref: ast.Name, key: str) -> Robot | None:
     """The checked robot `ref` names, visible from file `key`; None after a diagnostic, or
     silently when the robot itself failed (its own errors were reported)."""
-    if ref.text in ctx.out.robots and ctx.visible(ref.text, key):
-        return ctx.out.robots[ref.text]
-    if ref.text in ctx.out.failed and ctx.declared[ref.text].kind == "robot":
-        return None
-    lookup(ctx, ref, "robot", key, codes.UNKNOWN_ROBOT)
-    return None
+    return _checked_ref(ctx, ref, key, ctx.out.robots, "robot", codes.UNKNOWN_ROBOT)
 
 
 def gait_ref(ctx: Context, ref: ast.Name, key: str) -> Gait | None:
     """As `robot_ref`, for a gait (G208)."""
-    if ref.text in ctx.out.gaits and ctx.visible(ref.text, key):
-        return ctx.out.gaits[ref.text]
-    if ref.text in ctx.out.failed and ctx.declared[ref.text].kind == "gait":
+    return _checked_ref(ctx, ref, key, ctx.out.gaits, "gait", codes.UNKNOWN_GAIT)
+
+
+def _checked_ref(ctx: Context, ref: ast.Name, key: str, checked: dict[str, T], kind: str, code: str) -> T | None:
+    if ref.text in checked and ctx.visible(ref.text, key):
+        return checked[ref.text]
+    if ref.text in ctx.out.failed and ctx.declared[ref.text].kind == kind:
         return None
+    lookup(ctx, ref, kind, key, code)
+    return None
     lookup(ctx, ref, "gait", key, codes.UNKNOWN_GAIT)
     return None
 
