@@ -1,38 +1,39 @@
 """Syntax tree of a `.gait` file: what was written, with a span on every node.
 
 Nothing here is checked beyond the grammar; `gaitdsl.check` turns it into the model.
+
+Nodes are `NamedTuple`s: immutable, typed and read by field name like frozen dataclasses,
+but a class costs ~0.1 ms at import where a frozen dataclass costs ~0.7 ms (it compiles
+six methods from source). With ~30 node classes that is ~20 ms of every gaitc run's
+start-up. Read nodes by name; `isinstance` tells the kinds apart (two kinds holding equal
+values compare equal as tuples, so never compare nodes of different kinds with `==`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from fractions import Fraction
 from typing import Literal, NamedTuple, Union
 
 from .errors import Span
 
 
-@dataclass(frozen=True)
-class Name:
+class Name(NamedTuple):
     text: str
     span: Span
 
 
-@dataclass(frozen=True)
-class Num:
+class Num(NamedTuple):
     value: Fraction
     text: str
     span: Span
 
 
-@dataclass(frozen=True)
-class Unit:
+class Unit(NamedTuple):
     name: str
     span: Span
 
 
-@dataclass(frozen=True)
-class Values:
+class Values(NamedTuple):
     """One or more numbers followed by at most one unit (`stride 0.1 0.12 m`)."""
 
     nums: tuple[Num, ...]
@@ -40,43 +41,37 @@ class Values:
     span: Span
 
 
-@dataclass(frozen=True)
-class Point:
+class Point(NamedTuple):
     x: Num
     y: Num
     unit: Unit | None
     span: Span
 
 
-@dataclass(frozen=True)
-class Import:
+class Import(NamedTuple):
     path: str
     span: Span
 
 
 # ------------------------------------------------------------------ rules
 
-@dataclass(frozen=True)
-class Always:
+class Always(NamedTuple):
     span: Span
 
 
-@dataclass(frozen=True)
-class And:
+class And(NamedTuple):
     left: "RuleNode"
     right: "RuleNode"
     span: Span
 
 
-@dataclass(frozen=True)
-class Or:
+class Or(NamedTuple):
     left: "RuleNode"
     right: "RuleNode"
     span: Span
 
 
-@dataclass(frozen=True)
-class Not:
+class Not(NamedTuple):
     inner: "RuleNode"
     span: Span
 
@@ -84,8 +79,7 @@ class Not:
 RuleQuantity = Literal["stance", "margin"]
 
 
-@dataclass(frozen=True)
-class Compare:
+class Compare(NamedTuple):
     quantity: RuleQuantity
     group: Name | None
     op: str
@@ -99,28 +93,24 @@ RuleNode = Union[Always, And, Or, Not, Compare]
 
 # ------------------------------------------------------------------ shapes
 
-@dataclass(frozen=True)
-class ShapeRef:
+class ShapeRef(NamedTuple):
     name: Name
     span: Span
 
 
-@dataclass(frozen=True)
-class ShapeArg:
+class ShapeArg(NamedTuple):
     name: Name
     value: Num
     unit: Unit | None
     span: Span
 
 
-@dataclass(frozen=True)
-class Buehler:
+class Buehler(NamedTuple):
     args: tuple[ShapeArg, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class Keyframe:
+class Keyframe(NamedTuple):
     part: Literal["stance", "flight"]
     at: Num
     angle: Num
@@ -128,8 +118,7 @@ class Keyframe:
     span: Span
 
 
-@dataclass(frozen=True)
-class Keyframes:
+class Keyframes(NamedTuple):
     interp: Literal["linear", "cubic"]
     keys: tuple[Keyframe, ...]
     span: Span
@@ -140,8 +129,7 @@ ShapeExpr = Union[ShapeRef, Buehler, Keyframes]
 
 # ------------------------------------------------------------------ declarations
 
-@dataclass(frozen=True)
-class LegDecl:
+class LegDecl(NamedTuple):
     id: Name
     label: str | None
     at: Point | None
@@ -151,8 +139,7 @@ class LegDecl:
 JointKind = Literal["rotary", "limited"]
 
 
-@dataclass(frozen=True)
-class JointDecl:
+class JointDecl(NamedTuple):
     name: Name
     kind: JointKind
     lo: Values | None
@@ -161,27 +148,23 @@ class JointDecl:
     span: Span
 
 
-@dataclass(frozen=True)
-class GroupDecl:
+class GroupDecl(NamedTuple):
     name: Name
     legs: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class ValidDecl:
+class ValidDecl(NamedTuple):
     rule: RuleNode
     span: Span
 
 
-@dataclass(frozen=True)
-class ComDecl:
+class ComDecl(NamedTuple):
     at: Point
     span: Span
 
 
-@dataclass(frozen=True)
-class PauseDecl:
+class PauseDecl(NamedTuple):
     allowed: bool
     span: Span
 
@@ -189,16 +172,14 @@ class PauseDecl:
 RobotItem = Union[LegDecl, JointDecl, ComDecl, GroupDecl, ValidDecl, PauseDecl]
 
 
-@dataclass(frozen=True)
-class RobotDecl:
+class RobotDecl(NamedTuple):
     name: Name
     items: tuple[RobotItem, ...]
     span: Span
     file: str
 
 
-@dataclass(frozen=True)
-class ShapeDecl:
+class ShapeDecl(NamedTuple):
     name: Name
     shape: ShapeExpr
     span: Span
@@ -208,8 +189,7 @@ class ShapeDecl:
 SettingKey = Literal["period", "frequency", "stride", "offset", "duty", "shape"]
 
 
-@dataclass(frozen=True)
-class GaitSetting:
+class GaitSetting(NamedTuple):
     """One line of a gait block; `leg` is set for `leg ID …` overrides."""
 
     key: SettingKey
@@ -219,8 +199,7 @@ class GaitSetting:
     span: Span
 
 
-@dataclass(frozen=True)
-class GaitDecl:
+class GaitDecl(NamedTuple):
     name: Name
     robot: Name
     settings: tuple[GaitSetting, ...]
@@ -232,8 +211,7 @@ class GaitDecl:
 SwitchKind = Literal["flight", "pause", "lift"]
 
 
-@dataclass(frozen=True)
-class Switch:
+class Switch(NamedTuple):
     leg: Name
     kind: SwitchKind
     start: Num
@@ -258,8 +236,7 @@ class ValuesAt(NamedTuple):
     span: Span
 
 
-@dataclass(frozen=True)
-class TransitionDecl:
+class TransitionDecl(NamedTuple):
     name: Name
     robot: Name
     source: tuple[GaitAt, ...]
@@ -275,8 +252,7 @@ class TransitionDecl:
 Decl = Union[RobotDecl, ShapeDecl, GaitDecl, TransitionDecl]
 
 
-@dataclass(frozen=True)
-class Module:
+class Module(NamedTuple):
     """One parsed file."""
 
     path: str  # as it will be shown in diagnostics

@@ -9,7 +9,6 @@ tree becomes `ast` nodes through `_ToAst`, a lark Transformer with one callback 
 from __future__ import annotations
 
 import re
-from dataclasses import replace
 from fractions import Fraction
 from functools import lru_cache
 from typing import Literal, NamedTuple
@@ -415,7 +414,7 @@ class _ToAst(Transformer_NonRecursive):
 
     def leg_item(self, meta: Meta, leg: ast.Name, setting: ast.GaitSetting) -> ast.GaitSetting:
         """`leg ID …`: the setting, for that leg, spanning the whole line."""
-        return replace(setting, leg=leg, span=self._sp(meta))
+        return setting._replace(leg=leg, span=self._sp(meta))
 
     def gait_decl(self, meta: Meta, name: Token, robot: Token,
                   *items: ast.GaitSetting | ast.ValidDecl) -> ast.GaitDecl:
