@@ -1,0 +1,145 @@
+"""A Pygments lexer for `.gait` files, so Sphinx, MkDocs and anything else built on Pygments
+highlight ```` ```gait ```` blocks.
+
+It is registered as the `gait` lexer through the `pygments.lexers` entry point in
+pyproject.toml. Pygments is not a dependency of gaitc (install the `[docs]` extra, or any
+Pygments ≥ 2.12): nothing else in gaitdsl imports this module.
+
+The keyword and unit lists are the language's own: `tests/test_pygments.py` compares them with
+`gaitdsl.parse.KEYWORDS` and `UNITS`, and checks every bundled file and every ```` ```gait ````
+block of the docs lexes without an error token. The states follow the grammar's blocks
+(`grammar/gait.lark`) so a name is told apart by where it stands: `shape NAME =` declares a
+shape at the top level but sets a joint's shape inside a gait, and `leg ID` declares a leg in
+a robot but refers to one in a gait or transition.
+"""
+
+from __future__ import annotations
+
+from pygments.lexer import RegexLexer, bygroups, default, include, words  # type: ignore[import-untyped]
+from pygments.token import (  # type: ignore[import-untyped]
+    Comment,
+    Keyword,
+    Name,
+    Number,
+    Operator,
+    Punctuation,
+    String,
+    Whitespace,
+)
+
+__all__ = ["GaitLexer"]
+
+# The grammar's words by role (together: gaitdsl.parse.KEYWORDS).
+DECLARATIONS = ("robot", "gait", "shape", "transition")
+NAMESPACE = ("import",)
+LOGICAL = ("and", "or", "not")
+CONSTANTS = ("always", "allowed", "forbidden", "rotary", "limited", "linear", "cubic")
+SETTINGS = ("leg", "at", "joint", "max", "speed", "com", "group", "valid", "when", "stance", "pause", "margin",
+            "on", "period", "frequency", "stride", "offset", "duty", "buehler", "keyframes", "flight", "lift",
+            "from", "to", "target", "end")
+KEYWORDS = DECLARATIONS + NAMESPACE + LOGICAL + CONSTANTS + SETTINGS
+UNITS = ("rad/s", "deg/s", "deg", "rad", "ms", "s", "Hz", "cm", "mm", "m")  # gaitdsl.parse.UNITS
+
+_NAME = r"[A-Za-z_][A-Za-z0-9_]*"
+_NUM = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+# longest first, and not the start of a longer word: `s` is a unit, `stance` is not
+_UNIT = "(?:" + "|".join(sorted(UNITS, key=len, reverse=True)) + ")(?![A-Za-z0-9_/])"
+_ANY_KEYWORD = r"\b(?:" + "|".join(KEYWORDS) + r")\b"
+_SHAPE_REF = rf"(?:(\s*)(?!(?:buehler|keyframes)\b)({_NAME}))?"
+
+
+class GaitLexer(RegexLexer):
+    """The .gait language of gaitc: robots, gaits, shapes and transitions."""
+
+    name = "gait"
+    aliases = ["gait"]
+    filenames = ["*.gait"]
+    mimetypes = ["text/x-gait"]
+    url = "https://github.com/gaitc/gaitc"
+
+    tokens = {
+        "root": [
+            include("space"),
+            (rf"\b(robot)\b(\s*)({_NAME})?", bygroups(Keyword.Declaration, Whitespace, Name.Class), "robot"),
+            (rf"\b(gait)\b(\s+)({_NAME})?(?:(\s+)(on)\b(\s+)({_NAME})?)?",
+             bygroups(Keyword.Declaration, Whitespace, Name.Function, Whitespace, Keyword, Whitespace, Name.Class),
+             "block"),
+            (rf"\b(transition)\b(\s+)({_NAME})?(?:(\s+)(on)\b(\s+)({_NAME})?)?",
+             bygroups(Keyword.Declaration, Whitespace, Name.Function, Whitespace, Keyword, Whitespace, Name.Class),
+             "transition"),
+            (rf"\b(shape)(\s+)({_NAME})(\s*)(=){_SHAPE_REF}",
+             bygroups(Keyword.Declaration, Whitespace, Name.Function, Whitespace, Operator, Whitespace,
+                      Name.Function)),
+            include("common"),
+        ],
+        "space": [
+            (r"\s+", Whitespace),
+            (r"#.*?$", Comment.Single),
+        ],
+        "robot": [
+            include("space"),
+            (r"\}", Punctuation, "#pop"),
+            (r"\b(leg)(\s+)([A-Za-z0-9_]+)", bygroups(Keyword, Whitespace, Name.Constant)),
+            (rf"\b(joint)(\s+)({_NAME})", bygroups(Keyword, Whitespace, Name.Variable)),
+            (rf"\b(group)(\s+)({_NAME})(\s*)(=)", bygroups(Keyword, Whitespace, Name.Variable, Whitespace, Operator),
+             "group"),
+            include("common"),
+        ],
+        "group": [
+            (r"[ \t\f\r]+", Whitespace),
+            (rf"(?!{_ANY_KEYWORD})[A-Za-z0-9_]+\b", Name.Constant),
+            default("#pop"),
+        ],
+        "block": [  # a gait's body
+            include("space"),
+            (r"\}", Punctuation, "#pop"),
+            (r"\b(leg)(\s+)([A-Za-z0-9_]+)", bygroups(Keyword, Whitespace, Name.Constant)),
+            (rf"\b(shape)(\s+)({_NAME})(\s*)(=){_SHAPE_REF}",
+             bygroups(Keyword.Declaration, Whitespace, Name.Variable, Whitespace, Operator, Whitespace,
+                      Name.Function)),
+            include("common"),
+        ],
+        "transition": [
+            (rf"\b(from|to)(\s+)({_NAME})", bygroups(Keyword, Whitespace, Name.Function)),
+            include("block"),
+        ],
+        "buehler": [
+            include("space"),
+            (r"\)", Punctuation, "#pop"),
+            include("number"),
+            (_NAME, Name.Attribute),
+            include("common"),
+        ],
+        "keyframes": [
+            include("space"),
+            (r"\}", Punctuation, "#pop"),
+            include("common"),
+        ],
+        "string": [
+            (r'"', String.Double, "#pop"),
+            (r"\\.", String.Escape),
+            (r'[^"\\\n]+', String.Double),
+            (r"\n", String.Double, "#pop"),  # an unclosed string ends with its line, as the grammar's STRING does
+        ],
+        "number": [
+            (rf"(?<![A-Za-z0-9_.])({_NUM}(?:\s*/\s*{_NUM})?)(?:([ \t]*)({_UNIT}))?",
+             bygroups(Number, Whitespace, Keyword.Type)),
+        ],
+        "common": [
+            include("space"),
+            (r'"', String.Double, "string"),
+            (r"\b(buehler)(\s*)(\()", bygroups(Keyword, Whitespace, Punctuation), "buehler"),
+            (r"\bkeyframes\b", Keyword, "keyframes"),
+            (rf"\b(stance)(\s*)(\()(\s*)({_NAME})(\s*)(\))",
+             bygroups(Keyword, Whitespace, Punctuation, Whitespace, Name.Variable, Whitespace, Punctuation)),
+            (words(DECLARATIONS, prefix=r"\b", suffix=r"\b"), Keyword.Declaration),
+            (words(NAMESPACE, prefix=r"\b", suffix=r"\b"), Keyword.Namespace),
+            (words(CONSTANTS, prefix=r"\b", suffix=r"\b"), Keyword.Constant),
+            (words(LOGICAL + SETTINGS, prefix=r"\b", suffix=r"\b"), Keyword),
+            include("number"),
+            (rf"(\))(\s*)({_UNIT})", bygroups(Punctuation, Whitespace, Keyword.Type)),
+            (r"->|>=|<=|==|[=<>+\-*/]", Operator),
+            (r"[{}(),:]", Punctuation),
+            (_NAME, Name),
+        ],
+    }
