@@ -55,7 +55,6 @@ class GaitLexer(RegexLexer):
     aliases = ["gait"]
     filenames = ["*.gait"]
     mimetypes = ["text/x-gait"]
-    url = "https://github.com/gaitc/gaitc"
 
     tokens = {
         "root": [
