@@ -40,9 +40,11 @@ def gait_sources() -> list[Source]:
     """Every bundled .gait file, then every ```gait block of README.md, gaits/README.md and docs/."""
     files = [Source(p.relative_to(ROOT).as_posix(), p.read_text(encoding="utf-8"))
              for p in sorted((ROOT / "gaits").rglob("*.gait"))]
-    blocks = [Source(f"{doc.relative_to(ROOT).as_posix()}:{doc.read_text(encoding='utf-8')[:m.start()].count(chr(10)) + 1}",
-                     m.group(1))
-              for doc in DOCS if doc.exists() for m in _FENCE.finditer(doc.read_text(encoding="utf-8"))]
+    blocks = []
+    for doc in DOCS:
+        text = doc.read_text(encoding="utf-8") if doc.exists() else ""
+        blocks += [Source(f"{doc.relative_to(ROOT).as_posix()}:{text.count(chr(10), 0, m.start()) + 1}", m.group(1))
+                   for m in _FENCE.finditer(text)]
     return files + blocks
 
 
@@ -112,7 +114,8 @@ def parser_tokens(text: str) -> tuple[list[Tok], bool]:
     the text parsed as a whole file (else the kinds are the plain lexer's: keywords, numbers,
     strings and comments are still right, names and leg ids may be told apart less finely)."""
     toks, whole = _lark_tokens(text)
-    out = [Tok(kind, t.line, t.column - 1, t.end_column - 1, str(t)) for t, kind in zip(toks, _kinds(toks), strict=True)]
+    out = [Tok(kind, t.line, t.column - 1, t.end_column - 1, str(t))
+           for t, kind in zip(toks, _kinds(toks), strict=True)]
     strings: dict[int, list[tuple[int, int]]] = {}
     for t in out:
         if t.kind == "string":

@@ -23,7 +23,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-from test_pygments import SOURCES, Source, parser_tokens  # noqa: E402  (the shared sources and tokens)
+from test_pygments import SOURCES, Source, parser_tokens  # the shared sources and the parser's tokens
 
 from gaitdsl import parse
 
@@ -60,8 +60,8 @@ def tokenize(sources: list[Source]) -> dict[str, Scopes]:
     """For each source, the scope stack of every character, by (1-based line, 0-based column)."""
     _install_engine()
     payload = json.dumps({"documents": [{"name": s.name, "text": s.text} for s in sources]})
-    r = subprocess.run([NODE, *_node_flags(), str(EXT / "test" / "tokenize.js"), "--json"], input=payload, capture_output=True,
-                       text=True, timeout=300)
+    r = subprocess.run([NODE, *_node_flags(), str(EXT / "test" / "tokenize.js"), "--json"], input=payload,
+                       capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     stacks = [s.split(" ") for s in out["scopes"]]
@@ -255,4 +255,5 @@ def test_extension_starts_gaitc_lsp_on_stdio():
     assert client["documentSelector"] == [{"language": "gait"}]
     got = _activate({"gait.server.path": "/opt/venv/bin/gaitc", "test.startFails": True})
     assert got["clients"][0]["serverOptions"]["run"]["command"] == "/opt/venv/bin/gaitc"
-    assert len(got["errors"]) == 1 and "/opt/venv/bin/gaitc lsp" in got["errors"][0] and "gait.server.path" in got["errors"][0]
+    (error,) = got["errors"]
+    assert "/opt/venv/bin/gaitc lsp" in error and "gait.server.path" in error
