@@ -11,6 +11,10 @@ block of the docs lexes without an error token. The states follow the grammar's 
 (`grammar/gait.lark`) so a name is told apart by where it stands: `shape NAME =` declares a
 shape at the top level but sets a joint's shape inside a gait, and `leg ID` declares a leg in
 a robot but refers to one in a gait or transition.
+
+Token types: keywords `Keyword.*`; a unit after a number or a point `Keyword.Type`; numbers
+(`1/3` is one) `Number`; robots `Name.Class`; gaits, transitions and shapes `Name.Function`;
+joints and groups `Name.Variable`; leg ids `Name.Constant`; shape parameters `Name.Attribute`.
 """
 
 from __future__ import annotations

@@ -74,7 +74,7 @@ def _lark_tokens(text: str) -> tuple[list, bool]:
         return list(parse.parser().lex(text)), False
 
 
-def _kinds(toks: list) -> Iterator[str]:  # noqa: C901  (one case per kind of token, in grammar order)
+def _kinds(toks: list) -> Iterator[str]:
     """What each token is, from its type and the tokens before it (as the grammar places it)."""
     depth, block, prev, in_group = 0, "", "", False
     for i, t in enumerate(toks):
