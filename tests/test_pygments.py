@@ -129,6 +129,22 @@ def parser_tokens(text: str) -> tuple[list[Tok], bool]:
 
 
 SOURCES = gait_sources()
+# forms the bundled files do not use: several items on a line, glued units, escapes, names as
+# leg ids, keyframes over lines, every setting of a transition
+DENSE = Source("dense.gait", r"""robot r{leg fl "a \"b\" #x" at(0.2,-0.1)m leg 01 at (0,0) cm
+  joint hip limited(-60deg, 60 deg) max speed 1e3 deg/s joint knee rotary  # c
+  group left = fl 01 valid when not (stance >= 1 and margin > 1/100 m) or always
+  stance pause forbidden com at (0, 0) m}
+shape s1 = keyframes cubic { stance 0: 10 deg flight 1/2: -10 deg
+  stance 1: 10 deg }
+shape s2 = s1
+gait g on r { period 500 ms offset 0 .5 duty 0.5 0.6 stride 1 2 cm
+  leg fl offset 1/3 leg 01 stride 2 cm shape hip = s2 shape knee = buehler(sweep 1 rad, center 0 rad)
+  valid when stance(left) >= 1 }
+gait h on r { frequency 2 Hz offset 0 0.5 duty 0.7 shape hip = s1 shape knee = s1 }
+transition t on r { from g at 0 to h at 1/2 target period 1 s
+  leg fl flight 0 s -> 0.2 s leg 01 pause 0.1 s -> 0.1 s end 1 s }
+""")
 
 
 def test_sources_are_found_and_the_bundled_ones_parse():
@@ -136,6 +152,7 @@ def test_sources_are_found_and_the_bundled_ones_parse():
     assert sum(n.endswith(".gait") for n in names) >= 300, "the bundled libraries"
     assert sum(n.startswith("docs/language.md:") for n in names) >= 8
     assert any(n.startswith("README.md:") for n in names), "the README's ```gait blocks"
+    assert parser_tokens(DENSE.text)[1]
     for s in SOURCES:
         if s.name.endswith(".gait") or s.name.startswith("docs/language.md:"):
             assert parser_tokens(s.text)[1], f"{s.name} does not parse"
@@ -205,7 +222,7 @@ def _mismatches(source: Source) -> list[str]:
 
 
 def test_every_bundled_file_and_doc_block_lexes_as_the_parser_reads_it():
-    bad = [m for s in SOURCES for m in _mismatches(s)]
+    bad = [m for s in (*SOURCES, DENSE) for m in _mismatches(s)]
     assert not bad, f"{len(bad)} mismatches, e.g.\n" + "\n".join(bad[:20])
 
 

@@ -23,7 +23,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-from test_pygments import SOURCES, Source, parser_tokens  # the shared sources and the parser's tokens
+from test_pygments import DENSE, SOURCES, Source, parser_tokens  # the shared sources and the parser's tokens
 
 from gaitdsl import parse
 
@@ -73,7 +73,7 @@ def tokenize(sources: list[Source]) -> dict[str, Scopes]:
 
 @pytest.fixture(scope="module")
 def scopes() -> dict[str, Scopes]:
-    return tokenize(SOURCES)
+    return tokenize([*SOURCES, DENSE])
 
 
 def _own(stack: list[str]) -> list[str]:
@@ -123,7 +123,7 @@ def _problems(source: Source, scoped: Scopes) -> list[str]:
 
 @needs_node
 def test_every_bundled_file_and_doc_block_is_scoped_as_the_parser_reads_it(scopes):
-    bad = [p for s in SOURCES for p in _problems(s, scopes[s.name])]
+    bad = [p for s in (*SOURCES, DENSE) for p in _problems(s, scopes[s.name])]
     assert not bad, f"{len(bad)} problems, e.g.\n" + "\n".join(bad[:20])
 
 
