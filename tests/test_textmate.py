@@ -20,6 +20,7 @@ import re
 import shutil
 import subprocess
 from collections.abc import Callable
+from functools import cache
 from pathlib import Path
 
 import pytest
@@ -44,6 +45,7 @@ def _install_engine() -> None:
     assert r.returncode == 0, f"npm ci failed in {EXT}:\n{r.stdout}\n{r.stderr}"
 
 
+@cache
 def _node_flags() -> list[str]:
     """V8 reserves about 10 GB of address space for each WebAssembly memory to catch
     out-of-bounds accesses with its trap handler, which fails under a virtual-memory ulimit;
@@ -56,7 +58,7 @@ def _node_flags() -> list[str]:
 Scopes = dict[tuple[int, int], list[str]]
 
 
-def tokenize(sources: list[Source]) -> dict[str, Scopes]:
+def textmate_scopes(sources: list[Source]) -> dict[str, Scopes]:
     """For each source, the scope stack of every character, by (1-based line, 0-based column)."""
     _install_engine()
     payload = json.dumps({"documents": [{"name": s.name, "text": s.text} for s in sources]})
@@ -73,7 +75,7 @@ def tokenize(sources: list[Source]) -> dict[str, Scopes]:
 
 @pytest.fixture(scope="module")
 def scopes() -> dict[str, Scopes]:
-    return tokenize([*SOURCES, DENSE])
+    return textmate_scopes([*SOURCES, DENSE])
 
 
 def _own(stack: list[str]) -> list[str]:
@@ -188,7 +190,7 @@ CASES = [
 
 @pytest.fixture(scope="module")
 def case_scopes() -> dict[str, Scopes]:
-    return tokenize([Source(text, f"gait g on r {{\n{text}\n}}\n") for text, _ in CASES])
+    return textmate_scopes([Source(text, f"gait g on r {{\n{text}\n}}\n") for text, _ in CASES])
 
 
 def _find(value: str, text: str) -> int:
