@@ -10,6 +10,8 @@ The helpers here (`gait_sources`, `parser_tokens`) are shared with tests/test_te
 from __future__ import annotations
 
 import re
+import subprocess
+import sys
 import tomllib
 from collections.abc import Callable, Iterator
 from importlib import metadata
@@ -281,3 +283,12 @@ def test_installed_entry_point_finds_the_lexer():
         pytest.skip("the installed gaitdsl predates the pygments.lexers entry point (reinstall it to register it)")
     assert installed[0].value == _declared_entry_point()
     assert isinstance(pygments.lexers.get_lexer_by_name("gait"), GaitLexer)
+
+
+def test_gaitc_does_not_import_pygments():
+    """Pygments is only the docs' concern: gaitc's own start-up and checks never load it."""
+    probe = ("import sys, gaitdsl, gaitdsl.api, gaitdsl.cli; gaitdsl.check(['@rhex/tripod.gait']); "
+             "print(sorted(m for m in sys.modules if m.split('.')[0] == 'pygments'))")
+    r = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"
