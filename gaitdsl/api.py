@@ -135,17 +135,32 @@ def blocking_errors(res: Result, allow_invalid: bool) -> list[Diagnostic]:
 def compile_outputs(res: Result, out_dir: Path, formats: list[str], samples: int = DEFAULT_SAMPLES,
                     allow_invalid: bool = False) -> list[tuple[Path, Callable[[], bytes]]]:
     """Every requested output, as (path, a function making its bytes); empty when anything
-    blocks compilation. `emit.write_all` writes them all or none."""
-    from .emit import EXTENSIONS, FORMATS, emit
+    blocks compilation. `emit.write_all` writes them all or none.
+
+    The per-run formats (`emit.RUN_OUTPUTS`: `ocs2`, one `gait.info` with every gait and
+    transition) are made here at once, and their diagnostics (legs OCS2 cannot name, rounded
+    times) join `res`'s, so that callers report and block on them like any other."""
+    from .emit import EXTENSIONS, FORMATS, RUN_OUTPUTS, emit
 
     if not 1 <= samples <= MAX_SAMPLES:
         raise UsageError(f"--samples must be between 1 and {MAX_SAMPLES}")
     for f in formats:
-        if f not in FORMATS:
-            raise UsageError(f"unknown format {f!r}; formats: {', '.join(FORMATS)}")
+        if f not in FORMATS and f not in RUN_OUTPUTS:
+            raise UsageError(f"unknown format {f!r}; formats: {', '.join((*FORMATS, *RUN_OUTPUTS))}")
     if blocking_errors(res, allow_invalid):
         return []
-    for name in res.reported:
+    run_outputs: list[tuple[Path, Callable[[], bytes]]] = []
+    if "ocs2" in formats:
+        from .bridges.ocs2 import export_info
+
+        named = [res.analyses[n] for n in res.reported]
+        text, ds = export_info(named, list(dict.fromkeys(a.span.file for a in named)))
+        res.checked.diagnostics.extend(ds)
+        if blocking_errors(res, allow_invalid):
+            return []
+        run_outputs.append((out_dir / RUN_OUTPUTS["ocs2"], functools.partial(str.encode, text, "utf-8")))
+    formats = [f for f in formats if f in FORMATS]
+    for name in res.reported if formats else ():
         values = samples * _cells(res, name)
         if values > MAX_TABLE_VALUES:
             raise UsageError(f"the table of {name!r} would hold {values:,} values (samples x legs x joints); "
@@ -162,7 +177,7 @@ def compile_outputs(res: Result, out_dir: Path, formats: list[str], samples: int
     # (path, a function making its bytes): `emit.write_all` makes and writes them in order,
     # one table at a time
     return [(out_dir / f"{name}.{EXTENSIONS[f]}", functools.partial(output, name, f))
-            for name in res.reported for f in formats]
+            for name in res.reported for f in formats] + run_outputs
 
 
 def _cells(res: Result, name: str) -> int:

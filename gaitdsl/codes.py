@@ -9,7 +9,8 @@ compares, serialises and sorts as the plain string it has always been, and call 
 name it: `diag(codes.UNKNOWN_ROBOT, ...)`.
 
 Groups: G1xx syntax and files, G2xx names and imports, G3xx gait semantics, G4xx
-transitions, G5xx resource limits.
+transitions, G5xx resource limits, G6xx bridges (import from and export to other
+controllers' gait files: `gaitc import`, `gaitc compile -f ocs2`).
 """
 
 from __future__ import annotations
@@ -290,6 +291,93 @@ TRANSITION_TOO_LONG = ErrorCode(
     'G505', 'transition spans too many gait cycles', 'error',
     'end 1e12 s',
     'A transition lasts a few cycles of its gaits; check the units and magnitude of its times.')
+
+
+# ---- G6xx: bridges (import/export)
+
+INFO_SYNTAX = ErrorCode(
+    'G601', 'malformed INFO file', 'error',
+    'trot\n{\n  [0] "LF_RH\n}',
+    'Fix the line as the message says: INFO files (boost property_tree) are `KEY [VALUE]` lines, `{` and `}` '
+    'around children, `;` comments and quoted strings closed on their line.')
+INFO_UNCLOSED = ErrorCode(
+    'G602', 'unclosed `{` in an INFO file', 'error',
+    'trot\n{\n  modeSequence { [0] LF_RH }',
+    'Close the block with `}`. A `}` glued to a word (`LF_RH}`) is part of the word in INFO files, as in '
+    'boost: put a space before it.')
+INFO_UNREADABLE = ErrorCode(
+    'G603', 'INFO file cannot be read', 'error',
+    '#include "missing.info"',
+    'Give a readable UTF-8 file; an `#include` path is relative to the including file.')
+OCS2_NO_LIST = ErrorCode(
+    'G604', 'no gait list in an OCS2 gait file', 'error',
+    '(a gait.info without `list { [0] trot }`)',
+    'Name the gaits in a top-level `list { [0] NAME … }`, as OCS2\'s gait command node reads them.')
+OCS2_MISSING_GAIT = ErrorCode(
+    'G605', 'a listed gait has no block', 'error',
+    'list { [0] trot }   ; and no `trot { … }`',
+    'Add the gait\'s block (`NAME { modeSequence { … } switchingTimes { … } }`) or remove it from `list`.')
+OCS2_MISSING_FIELD = ErrorCode(
+    'G606', 'a gait block lacks modeSequence or switchingTimes', 'error',
+    'trot { modeSequence { [0] LF_RH [1] RF_LH } }',
+    'Give both: `modeSequence { [0] MODE … }` (n modes) and `switchingTimes { [0] 0.0 … }` (n + 1 times), '
+    'indices from [0].')
+OCS2_COUNT_MISMATCH = ErrorCode(
+    'G607', 'switchingTimes is not one longer than modeSequence', 'error',
+    'modeSequence { [0] LF_RH [1] RF_LH }  switchingTimes { [0] 0.0 [1] 0.35 }',
+    'n modes need n + 1 switching times: the first is the cycle\'s start, the last its end.')
+OCS2_UNKNOWN_MODE = ErrorCode(
+    'G608', 'unknown OCS2 mode name', 'error',
+    '[0] LF_RF_LH_RH',
+    'Use one of OCS2\'s 16 names: STANCE, FLY, or the legs in contact joined by `_` in the order LF RF LH RH '
+    '(LF_RH, RF_LH_RH, …). OCS2 itself reads an unknown name as FLY without a word.')
+OCS2_BAD_TIME = ErrorCode(
+    'G609', 'a switching time is not a number', 'error',
+    '[1] 0.35s',
+    'Write a plain decimal number of seconds (`0.35`). OCS2\'s loader stops reading the list at a value it '
+    'cannot convert, silently.')
+OCS2_TIMES_NOT_INCREASING = ErrorCode(
+    'G610', 'switching times do not increase', 'error',
+    'switchingTimes { [0] 0.0 [1] 0.4 [2] 0.3 }',
+    'Each switching time must be greater than the one before: every mode lasts a positive time.')
+OCS2_DUPLICATE_INDEX = ErrorCode(
+    'G611', 'duplicate key: the first one is used', 'warning',
+    'modeSequence { [0] LF_RH [1] FLY [1] RF_LH }',
+    'Remove or renumber the duplicate. OCS2 (boost `get`) reads the first entry of a key and never the others; '
+    'gaitc does the same.')
+OCS2_IGNORED_ENTRY = ErrorCode(
+    'G612', 'an entry OCS2 never reads', 'warning',
+    'modeSequence { [0] LF_RH [2] RF_LH }',
+    'Number the entries [0], [1], [2], … without gaps: OCS2\'s loader stops at the first missing index and '
+    'ignores the rest.')
+IMPORT_RENAMED = ErrorCode(
+    'G613', 'an imported name is not a valid .gait name: renamed', 'warning',
+    'list { [0] stance }',
+    'Nothing to do: the gait is written under the new name the message gives (a keyword or a character the '
+    '.gait language does not allow in names); its comment keeps the original.')
+IMPORT_ROBOT = ErrorCode(
+    'G614', 'the --robot file has no robot with legs LF RF LH RH', 'error',
+    'robot quad { leg fl leg fr leg hl leg hr }',
+    'Declare one robot whose legs are exactly LF, RF, LH and RH (any order, any case), as OCS2 names them.')
+IMPORT_ROBOT_JOINTS = ErrorCode(
+    'G615', 'the --robot robot declares joints, which an OCS2 gait file has no trajectories for', 'error',
+    'robot quad { leg LF leg RF leg LH leg RH joint hip rotary }',
+    'Import onto a robot without joints (a contact-only robot), then add `shape` lines to the written gaits '
+    'and switch them to the full robot.')
+EXPORT_LEGS = ErrorCode(
+    'G616', 'legs do not map to OCS2\'s LF RF LH RH', 'error',
+    'robot hexapod { leg 1 … leg 6 }   (gaitc compile -f ocs2)',
+    'Export quadrupeds whose leg ids are LF, RF, LH and RH (any order, any case); OCS2\'s modes name exactly '
+    'those four legs.')
+EXPORT_ROUNDED = ErrorCode(
+    'G617', 'switching times rounded to 9 decimals', 'warning',
+    'period 1 s  offset 0 1/3 …   (gaitc compile -f ocs2)',
+    'Nothing to do if nanoseconds are fine. For exact times, choose a period and phases whose times in '
+    'seconds are terminating decimals (period 0.9 s with thirds gives 0.3 s).')
+EXPORT_ROUNDING_COLLAPSE = ErrorCode(
+    'G618', 'two switching times become equal when rounded', 'error',
+    '(two contact changes less than a nanosecond apart)',
+    'Move the two events at least a nanosecond apart, or make them exact decimals.')
 
 
 CODES: dict[str, ErrorCode] = {str(c): c for c in globals().copy().values() if isinstance(c, ErrorCode)}

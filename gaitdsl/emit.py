@@ -24,6 +24,9 @@ from .compile import SampledTable
 
 FORMATS = ("json", "csv", "npz", "c", "yaml")
 EXTENSIONS = {"json": "json", "csv": "csv", "npz": "npz", "c": "h", "yaml": "yaml"}
+# Formats written once per run, holding every gait and transition: format -> file name
+# (`gaitdsl.bridges`; docs/bridges.md)
+RUN_OUTPUTS = {"ocs2": "gait.info"}
 
 
 def _grid_name(t: SampledTable) -> str:

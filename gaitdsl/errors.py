@@ -128,7 +128,8 @@ def format_json(ds: Iterable[Diagnostic]) -> str:
 def errors_markdown() -> str:
     """The error-code reference, generated from the registry (`gaitdsl.codes`)."""
     groups = {"1": "Syntax and files", "2": "Names and imports", "3": "Gait semantics",
-              "4": "Transitions", "5": "Resource limits"}
+              "4": "Transitions", "5": "Resource limits",
+              "6": "Bridges (import/export)"}
     out = ["# gaitc error codes", "",
            "Generated from `gaitdsl/codes.py` by `python -m gaitdsl.errors > docs/errors.md`;",
            "a test fails when this file and the registry disagree. Codes are stable: new codes",

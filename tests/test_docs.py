@@ -20,7 +20,7 @@ def test_errors_md_is_generated_from_the_registry():
 
 def test_every_code_has_a_fix_and_an_example():
     for code, c in CODES.items():
-        assert re.fullmatch(r"G[1-5]\d\d", code)
+        assert re.fullmatch(r"G[1-6]\d\d", code)
         assert c.title and c.example and c.fix.strip() and c == code
         assert f"### {code}" in errors_markdown()
 

@@ -77,6 +77,7 @@ class OutFmt(str, Enum):
     npz = "npz"
     c = "c"
     yaml = "yaml"
+    ocs2 = "ocs2"
 
 
 def emit_diagnostics(res, fmt: Fmt) -> None:

@@ -10,16 +10,18 @@ import typer
 from .common import Command, Fmt, OutFmt, UsageError, app, check_out_folder, emit_diagnostics, guard
 
 
-@app.command("compile", cls=Command, short_help="Write checked lookup tables (json, csv, npz, C, yaml).")
+@app.command("compile", cls=Command, short_help="Write checked lookup tables (json, csv, npz, C, yaml) or an OCS2 "
+             "gait.info.")
 def compile_cmd(
     paths: List[str] = typer.Argument(..., metavar="PATH", help="Files or folders (@rhex names a bundled library)."),
     out: Path = typer.Option(Path("."), "-o", "--out", metavar="DIR", help="Output folder."),
     formats: List[OutFmt] = typer.Option([OutFmt.json], "-f", "--format", metavar="FORMAT",
-                                         help="json, csv, npz, c or yaml; repeat for several (-f c -f yaml)."),
+                                         help="json, csv, npz, c or yaml, or ocs2 (one DIR/gait.info with every gait "
+                                              "and transition); repeat for several (-f c -f yaml)."),
     samples: int = typer.Option(1000, "--samples", metavar="N", help="Samples per table."),
     allow_invalid: bool = typer.Option(False, "--allow-invalid", help="Compile invalid gaits too."),
 ) -> None:
-    """Write checked lookup tables, DIR/NAME.EXT per gait or transition, atomically."""
+    """Write checked lookup tables, DIR/NAME.EXT per gait or transition, atomically (-f ocs2: DIR/gait.info)."""
 
     def body() -> int:
         from ..api import blocking_errors, check, compile_outputs

@@ -1,0 +1,121 @@
+"""`gaitc import ocs2`: another controller's gait file as `.gait` source, written atomically."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .common import _CONTEXT, Command, Fmt, UsageError, _Group, app, check_out_folder, emit_diagnostics, guard
+
+import_app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                         context_settings=_CONTEXT, help="Read other controllers' gait files into .gait source.")
+app.add_typer(import_app, name="import")
+
+DEFAULT_ROBOT = "quadruped"  # the robot written without --robot
+
+
+@import_app.command("ocs2", cls=Command, short_help="Import an OCS2 / legged_control gait.info.")
+def import_ocs2(
+    info: str = typer.Argument(..., metavar="GAIT_INFO", help="The OCS2 gait file (boost INFO format)."),
+    robot: Optional[str] = typer.Option(None, "--robot", metavar="ROBOT.gait",
+                                        help="A .gait file declaring the robot (legs LF RF LH RH, no joints); "
+                                             "without it a contact-only quadruped is written into OUT."),
+    out: Path = typer.Option(..., "-o", "--out", metavar="OUT.gait", help="The .gait file to write."),
+) -> None:
+    """Write every gait of GAIT_INFO's `list` as a .gait gait of the same name, with exact phases.
+
+    Exit status: 0 written; 1 a malformed file or robot (located diagnostics, nothing written); 2 bad usage.
+    """
+
+    def body() -> int:
+        from ..bridges import ocs2
+        from ..bridges.info import InfoError, read_info
+        from ..emit import write_all
+        from ..errors import format_text
+        from ..parse import keywords
+
+        if out.is_dir():
+            raise UsageError(f"-o {out}: is a folder; give the .gait file to write")
+        check_out_folder(out.parent, "-o", str(out))
+        if not Path(info).is_file():
+            raise UsageError(f"{info}: no such file")
+        sources: dict[str, str] = {}
+        try:
+            f = read_info(info)
+        except InfoError as e:
+            typer.echo(format_text(e.diagnostic, e.sources), err=True)
+            typer.echo("gaitc: nothing written", err=True)
+            return 1
+        sources.update(f.sources)
+        if robot is None:
+            robot_name, legs, preamble = DEFAULT_ROBOT, {leg: leg for leg in ocs2.OCS2_LEGS}, ocs2.default_robot()
+        else:
+            found = _robot(robot, out)
+            if isinstance(found, int):
+                return found
+            robot_name, legs, preamble = found
+        imported = ocs2.read_gaits(f, keywords(), frozenset({robot_name}))
+        for d in imported.diagnostics:
+            typer.echo(format_text(d, sources), err=True)
+        if imported.errors:
+            typer.echo("gaitc: nothing written", err=True)
+            return 1
+        text = ocs2.gait_source(imported.gaits, info, robot_name, legs, preamble)
+        write_all([(out, text.encode("utf-8"))])
+        if robot is None:
+            typer.echo(f"gaitc: no --robot: wrote robot {DEFAULT_ROBOT!r} (legs LF RF LH RH, contacts only, "
+                       f"`valid when always`) into {out}", err=True)
+        typer.echo(f"wrote {out} ({len(imported.gaits)} gaits)")
+        return 0
+
+    guard(body)
+
+
+def _robot(path: str, out: Path) -> tuple[str, dict[str, str], list[str]] | int:
+    """The --robot file's robot: (name, OCS2 leg -> its id, the import line), or an exit status
+    after printing why it cannot be used."""
+    from .. import codes
+    from ..api import check
+    from ..bridges import ocs2
+    from ..errors import Span, diag, format_text
+
+    res = check([path], transitions=False)
+    if res.errors:
+        emit_diagnostics(res, Fmt.text)
+        typer.echo("gaitc: nothing written", err=True)
+        return 1
+    key = res.checked.program.roots[0]
+    robots = [res.checked.robots[n] for n in res.checked.declared_in(key) if n in res.checked.robots]
+    fitting = [r for r in robots if ocs2.robot_legs(r) is not None]
+    problem = None
+    if not fitting:
+        at = robots[0].span if robots else Span(path, 1, 1, 1, 2)
+        what = (f"robot {robots[0].name!r} has legs {' '.join(robots[0].leg_ids)}" if len(robots) == 1
+                else f"none of its {len(robots)} robots has exactly those legs" if robots else "it declares no robot")
+        problem = diag(codes.IMPORT_ROBOT, f"--robot {path}: no robot with legs LF RF LH RH; {what}", at,
+                       "declare one robot whose legs are LF, RF, LH and RH (any order, any case)")
+    elif len(fitting) > 1:
+        problem = diag(codes.IMPORT_ROBOT, f"--robot {path}: {len(fitting)} robots have legs LF RF LH RH "
+                       f"({', '.join(r.name for r in fitting)})", fitting[1].span,
+                       "give a file declaring one of them")
+    elif fitting[0].joints:
+        r = fitting[0]
+        problem = diag(codes.IMPORT_ROBOT_JOINTS,
+                       f"robot {r.name!r} declares joints ({', '.join(j.name for j in r.joints)}); an OCS2 gait file "
+                       "has no joint trajectories to give them", r.span,
+                       "import onto a robot without joints, then add `shape` lines and switch the gaits over")
+    if problem is not None:
+        typer.echo(format_text(problem, res.sources), err=True)
+        typer.echo("gaitc: nothing written", err=True)
+        return 1
+    r = fitting[0]
+    legs = ocs2.robot_legs(r)
+    assert legs is not None
+    if path.startswith("@"):
+        where = path
+    else:
+        where = Path(os.path.relpath(Path(path).resolve(), out.resolve().parent)).as_posix()
+    return r.name, legs, [f'import "{where}"  # the robot, from --robot']
