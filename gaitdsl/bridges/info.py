@@ -110,6 +110,7 @@ def _read_text(path: Path, shown: str, at: Span | None, sources: dict[str, str])
 class _Reader:
     def __init__(self, sources: dict[str, str]):
         self.sources = sources
+        self.glued: list[tuple[Span, str]] = []  # words with a brace in them (boost keeps it in the word)
 
     def fail(self, message: str, span: Span, hint: str, code=None) -> InfoError:
         return InfoError(diag(code or codes.INFO_SYNTAX, message, span, hint), self.sources)
@@ -185,9 +186,15 @@ class _Reader:
         if len(stack) > 1:
             node, opened = stack[-1]
             assert opened is not None
+            glued = [(s, w) for s, w in self.glued if s.file == file and (s.line, s.column) > (opened.line, opened.column)]
+            if glued:  # the likely cause: a `}` that boost reads as part of a word
+                at, word = glued[0]
+                raise self.fail(f"the block of `{node.key}` (line {opened.line}) is never closed: `{word}` is one "
+                                "word, so its `}` closes nothing", at,
+                                "put a space before the `}`: in INFO files a brace glued to a word is part of it",
+                                codes.INFO_UNCLOSED)
             raise self.fail(f"the block of `{node.key}` opened here is never closed", opened,
-                            "close it with `}` (a `}` glued to a word, as `0.5}`, is part of the word in "
-                            "INFO files: put a space before it)", codes.INFO_UNCLOSED)
+                            "close it with `}`", codes.INFO_UNCLOSED)
 
     def directive(self, line: str, i: int, lineno: int, file: str, folder: Path | None, block: Node,
                   depth: int) -> None:
@@ -218,6 +225,8 @@ class _Reader:
         j = i
         while j < len(line) and not _is_space(line[j]) and line[j] != ";":
             j += 1
+        if "{" in line[i:j] or "}" in line[i:j]:
+            self.glued.append((Span(file, lineno, i + 1, lineno, j + 1), line[i:j]))
         return self.unescape(line, i, j, lineno, file), j
 
     def string(self, line: str, i: int, lineno: int, file: str, *, allow_continue: bool) -> tuple[str, int, bool]:

@@ -414,22 +414,19 @@ def export_info(analyses: list[Analysis], sources: list[str]) -> tuple[str, list
         if a.kind == "gait":
             period = a.gait.period  # type: ignore[attr-defined]
             exact = [iv.start * period for iv in ivs] + [period]
-            what = "switching times"
         else:
-            exact = [iv.start for iv in ivs[1:]]
-            what = "event times"
-        times = _times(a, exact, what, ds)
+            exact = [iv.start for iv in ivs[1:]] + [a.duration]  # type: ignore[attr-defined]
+        times = _times(a, exact, ds)
         if times is None:
             continue
         comment = f"{a.kind} {a.name} from {a.span.file}:{a.span.line}"
         if a.kind == "gait":
             blocks.append(Block(a.name, "gait", modes, times, comment))
         else:
-            end = _times(a, [a.duration], "duration", ds)  # type: ignore[attr-defined]
             t = a.transition  # type: ignore[attr-defined]
             comment += (f": from {t.source_gait.name} to {t.target_gait.name}, which runs on after "
                         f"the duration (at period {_shown(t.target_period)} s)")
-            blocks.append(Block(a.name, "transition", modes, times, comment, end[0] if end else None))
+            blocks.append(Block(a.name, "transition", modes, times[:-1], comment, times[-1]))
     return _layout(blocks, sources), ds
 
 
@@ -437,7 +434,9 @@ def _shown(x: Fraction) -> str:
     return decimal(x) or f"{float(x):.9g}"
 
 
-def _times(a: Analysis, exact: list[Fraction], what: str, ds: list[Diagnostic]) -> tuple[str, ...] | None:
+def _times(a: Analysis, exact: list[Fraction], ds: list[Diagnostic]) -> tuple[str, ...] | None:
+    """Times as decimals: exact when they terminate, else rounded to ROUND_DECIMALS (one G617
+    per gait or transition); None, with G618, when rounding makes two of them equal."""
     out, rounded = [], []
     for t in exact:
         s = decimal(t)
@@ -448,15 +447,15 @@ def _times(a: Analysis, exact: list[Fraction], what: str, ds: list[Diagnostic]) 
         out.append(s if "." in s else s + ".0")
     if rounded:
         ds.append(diag(codes.EXPORT_ROUNDED,
-                       f"{len(rounded)} {what} of {a.kind} `{a.name}` are not terminating decimals (as "
-                       f"{rounded[0]} s): rounded to {ROUND_DECIMALS} decimals", a.span,
+                       f"{len(rounded)} of the {len(exact)} times of {a.kind} `{a.name}` are not terminating "
+                       f"decimals (the first: {rounded[0]} s); they are rounded to {ROUND_DECIMALS} decimals", a.span,
                        "choose a period and phases whose times in seconds are terminating decimals for exact times"))
         values = [Fraction(s) for s in out]
         for i in range(1, len(values)):
             if values[i] <= values[i - 1]:
                 ds.append(diag(codes.EXPORT_ROUNDING_COLLAPSE,
-                               f"{what} {exact[i - 1]} s and {exact[i]} s of `{a.name}` are both {out[i]} s when "
-                               f"rounded to {ROUND_DECIMALS} decimals", a.span,
+                               f"times {exact[i - 1]} s and {exact[i]} s of {a.kind} `{a.name}` are both {out[i]} s "
+                               f"when rounded to {ROUND_DECIMALS} decimals", a.span,
                                "move the two events at least a nanosecond apart"))
                 return None
     return tuple(out)
