@@ -41,6 +41,9 @@ NOT_REACHABLE_YET = {
 }
 # Codes covered by the generated-input tests below rather than by a corpus file.
 GENERATED = {"G501": "test_g501_file_too_large", "G503": "test_g503_imports_nested_too_deeply"}
+# Bridge codes (G6xx) are about other formats' files (OCS2's gait.info), not .gait sources:
+# tests/test_bridges.py covers each of them.
+BRIDGES = {c for c in CODES if c.startswith("G6")}
 
 
 def cases() -> list[Path]:
@@ -126,7 +129,7 @@ def test_every_user_facing_code_has_a_case():
         assert code in CODES and why
         assert code not in covered, f"{code} is reachable now: remove it from NOT_REACHABLE_YET"
     assert set(GENERATED) <= set(CODES)
-    missing = set(CODES) - covered - set(NOT_REACHABLE_YET) - set(GENERATED)
+    missing = set(CODES) - covered - set(NOT_REACHABLE_YET) - set(GENERATED) - BRIDGES
     assert not missing, f"codes with no corpus file: {sorted(missing)}"
     for test in GENERATED.values():
         assert test in globals()
