@@ -78,7 +78,8 @@ def test_info_reader_keeps_every_location():
     lst, trot = f.root.children
     assert (lst.key, lst.key_span.line, lst.key_span.column) == ("list", 1, 1)
     a, b = lst.children
-    assert (a.key, a.value, a.key_span.column, a.value_span.column, a.value_span.end_column) == ("[0]", "trot", 3, 7, 11)
+    assert (a.key, a.value, a.key_span.column) == ("[0]", "trot", 3)
+    assert (a.value_span.column, a.value_span.end_column) == (7, 11)
     assert (b.value, b.value_span.column, b.value_span.end_column) == ("a b", 7, 12)
     assert trot.children[0].children[0].value == "LF_RH"
     assert (trot.children[0].children[0].value_span.line, trot.children[0].children[0].value_span.column) == (6, 27)

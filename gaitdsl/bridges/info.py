@@ -115,7 +115,7 @@ class _Reader:
     def fail(self, message: str, span: Span, hint: str, code=None) -> InfoError:
         return InfoError(diag(code or codes.INFO_SYNTAX, message, span, hint), self.sources)
 
-    def read(self, text: str, file: str, folder: Path | None, root: Node, depth: int) -> None:
+    def read(self, text: str, file: str, folder: Path | None, root: Node, depth: int) -> None:  # noqa: C901  (boost's reader is one state machine; kept as one, it reads beside boost's)
         stack: list[tuple[Node, Span | None]] = [(root, None)]  # (block, where its `{` is)
         last: Node | None = None  # the key a `{` or a value would belong to
         expecting_value = False
@@ -186,7 +186,8 @@ class _Reader:
         if len(stack) > 1:
             node, opened = stack[-1]
             assert opened is not None
-            glued = [(s, w) for s, w in self.glued if s.file == file and (s.line, s.column) > (opened.line, opened.column)]
+            after = (opened.line, opened.column)
+            glued = [(s, w) for s, w in self.glued if s.file == file and (s.line, s.column) > after]
             if glued:  # the likely cause: a `}` that boost reads as part of a word
                 at, word = glued[0]
                 raise self.fail(f"the block of `{node.key}` (line {opened.line}) is never closed: `{word}` is one "

@@ -329,7 +329,7 @@ def gait_source(gaits: list[ImportedGait], info_name: str, robot_name: str, leg_
         wins = {leg: g.windows[OCS2_LEGS.index(leg)] for leg in order}
         if all(len(w) <= 1 for w in wins.values()):
             offsets = [gait_number(w[0][0]) if w else "0" for w in wins.values()]
-            duties = [gait_number((w[0][1] - w[0][0]) % 1 or 1) if w else "0" for w in wins.values()]
+            duties = [gait_number(_duty(w[0])) if w else "0" for w in wins.values()]
             out.append(f"    offset {' '.join(offsets)}")
             out.append(f"    duty {duties[0] if len(set(duties)) == 1 else ' '.join(duties)}")
         else:  # a leg with several windows: every leg on its own lines
@@ -340,9 +340,15 @@ def gait_source(gaits: list[ImportedGait], info_name: str, robot_name: str, leg_
                                                                    for a, b in w))
                 else:
                     out.append(f"    leg {rid} offset {gait_number(w[0][0]) if w else '0'}")
-                    out.append(f"    leg {rid} duty {gait_number((w[0][1] - w[0][0]) % 1 or 1) if w else '0'}")
+                    out.append(f"    leg {rid} duty {gait_number(_duty(w[0])) if w else '0'}")
         out.append("}")
     return "\n".join(out) + "\n"
+
+
+def _duty(window: tuple[Fraction, Fraction]) -> Fraction:
+    """The length of one window (end < start wraps); (0, 1) is the whole cycle."""
+    a, b = window
+    return (b - a) % 1 or Fraction(1)
 
 
 def default_robot(name: str = "quadruped") -> list[str]:
