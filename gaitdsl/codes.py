@@ -379,6 +379,19 @@ EXPORT_ROUNDING_COLLAPSE = ErrorCode(
     '(two contact changes less than a nanosecond apart)',
     'Move the two events at least a nanosecond apart, or make them exact decimals.')
 
+CHAMP_SYNTAX = ErrorCode(
+    'G619', 'not a `KEY: VALUE` line in CHAMP gait parameters', 'error',
+    'stance_duration 0.25',
+    'Write flat `key: value` lines, as CHAMP\'s `gait.yaml` does (`stance_duration: 0.25`).')
+CHAMP_STANCE_DURATION = ErrorCode(
+    'G620', 'CHAMP gait parameters lack a positive stance_duration', 'error',
+    'stance_duration: -0.1',
+    'Give `stance_duration: SECONDS`, a positive decimal: the gait is a trot of period stance_duration + 0.25 s.')
+CHAMP_DUPLICATE_KEY = ErrorCode(
+    'G621', 'a key is set twice: the last one counts', 'warning',
+    'stance_duration: 0.25\nstance_duration: 0.3',
+    'Remove one: ROS loads parameter files with a YAML loader that keeps the last value of a key.')
+
 
 CODES: dict[str, ErrorCode] = {str(c): c for c in globals().copy().values() if isinstance(c, ErrorCode)}
 

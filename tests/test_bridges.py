@@ -379,3 +379,49 @@ def test_export_refuses_times_that_rounding_would_reorder(tmp_path):
     assert re.search(r"w\.gait:2:6: error\[G618\]: times 0\.3333333332 s and 1/3 s", p.stderr) or \
         re.search(r"w\.gait:2:6: error\[G618\]: times 833333333/2500000000 s and 1/3 s", p.stderr), p.stderr
     assert not (tmp_path / "o" / "gait.info").exists()
+
+
+# ----------------------------------------------------------------- CHAMP
+
+def test_champ_trot_is_exact_and_checks_as_libchamps_phase_generator(tmp_path):
+    from gaitdsl.bridges import champ
+
+    res = champ.read_champ(DATA / "champ_gait.yaml")
+    assert not res.diagnostics
+    (g,) = res.gaits
+    # stance 0.35 s + libchamp's fixed 0.25 s swing: stride 0.6 s, LF/RH then RF/LH half a stride later
+    assert g.period == Fraction(3, 5)
+    d = Fraction(7, 12)
+    half = ((Fraction(1, 2), d - Fraction(1, 2)),)
+    assert g.windows == (((0, d),), half, half, ((0, d),))
+    out = tmp_path / "champ.gait"
+    p = run_gaitc("import", "champ", DATA / "champ_gait.yaml", "-o", out)
+    assert p.returncode == 0, p.stderr
+    a = gaitdsl.check([str(out)]).gaits["trot"]
+    assert schedule_of_analysis(a) == g.contact_schedule() == [
+        (0, Fraction(1, 12), 0b1111), (Fraction(1, 12), Fraction(1, 2), 0b1001),
+        (Fraction(1, 2), Fraction(7, 12), 0b1111), (Fraction(7, 12), 1, 0b0110)]
+    assert "champ_gait.yaml:4: CHAMP gait parameters, stance_duration 0.35 s" in out.read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("text,code,line,col", [
+    ("swing_height : 0.05\nstance_duration  0.35\n", "G619", 2, 1),
+    ("swing_height : 0.05\n", "G620", 1, 1),
+    ("stance_duration : -0.2\n", "G620", 1, 19),
+    ("stance_duration : fast\n", "G620", 1, 19),
+])
+def test_champ_malformed_is_located(tmp_path, text, code, line, col):
+    (tmp_path / "g.yaml").write_text(text, encoding="utf-8")
+    p = run_gaitc("import", "champ", tmp_path / "g.yaml", "-o", tmp_path / "o.gait")
+    assert p.returncode == 1
+    assert f"g.yaml:{line}:{col}: error[{code}]" in p.stderr, p.stderr
+    assert p.stderr.count("error[") == 1 and not (tmp_path / "o.gait").exists()
+
+
+def test_champ_duplicate_key_keeps_the_last(tmp_path):
+    from gaitdsl.bridges import champ
+
+    (tmp_path / "g.yaml").write_text("stance_duration: 0.25\nstance_duration: 0.75\n", encoding="utf-8")
+    res = champ.read_champ(tmp_path / "g.yaml")
+    assert [(d.code, d.span.line, d.span.column) for d in res.diagnostics] == [("G621", 1, 1)]
+    assert res.gaits[0].period == 1

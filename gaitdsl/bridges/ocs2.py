@@ -82,6 +82,14 @@ class ImportedGait:
     modes: tuple[Mode, ...]
     times: tuple[str, ...]  # the switching times as written
     windows: tuple[tuple[tuple[Fraction, Fraction], ...], ...]  # per OCS2 leg: (start, end) phases, end < start wraps
+    origin: tuple[str, ...] = ()  # comment lines saying where the gait came from
+
+    def where(self) -> tuple[str, ...]:
+        if self.origin:
+            return self.origin
+        return (f"{self.span.file}:{self.span.line}: OCS2 gait `{self.ocs2_name}`",
+                f"  modeSequence   {' '.join(m.name for m in self.modes)}",
+                f"  switchingTimes {' '.join(self.times)}")
 
     def contact_schedule(self) -> list[tuple[Fraction, Fraction, int]]:
         """The modes with equal neighbours joined: (start, end, mask) over [0, 1)."""
@@ -311,18 +319,20 @@ def gait_number(x: Fraction) -> str:
     return decimal(x) or f"{x.numerator}/{x.denominator}"
 
 
+OCS2_HEADER = ("OCS2 gait file: list, modeSequence, switchingTimes",
+               "Each switching time t gives the exact phase (t - t0) / (tn - t0); the period is tn - t0.",
+               "A leg is in stance wherever its mode names it; see docs/bridges.md.")
+
+
 def gait_source(gaits: list[ImportedGait], info_name: str, robot_name: str, leg_ids: dict[str, str],
-                preamble: list[str]) -> str:
+                preamble: list[str], header: tuple[str, ...] = OCS2_HEADER) -> str:
     """`.gait` source for imported gaits on `robot_name`; `leg_ids` maps OCS2 legs to the robot's
-    ids, in the robot's leg order; `preamble` is the import line or robot declaration."""
-    out = [f"# Imported by gaitc from {info_name} (OCS2 gait file: list, modeSequence, switchingTimes).",
-           "# Each switching time t gives the exact phase (t - t0) / (tn - t0); the period is tn - t0.",
-           "# A leg is in stance wherever its mode names it; see docs/bridges.md.", ""]
+    ids, in the robot's leg order; `preamble` is the import line or robot declaration;
+    `header`: what the file was (its first line) and how it was read."""
+    out = [f"# Imported by gaitc from {info_name} ({header[0]}).", *(f"# {line}" for line in header[1:]), ""]
     out += preamble
     for g in gaits:
-        out += ["", f"# {info_name}:{g.span.line}: OCS2 gait `{g.ocs2_name}`",
-                f"#   modeSequence   {' '.join(m.name for m in g.modes)}",
-                f"#   switchingTimes {' '.join(g.times)}",
+        out += ["", *(f"# {line}" for line in g.where()),
                 f"gait {g.name} on {robot_name} {{",
                 f"    period {decimal(g.period)} s"]
         order = list(leg_ids)  # OCS2 legs in the robot's order
@@ -351,10 +361,10 @@ def _duty(window: tuple[Fraction, Fraction]) -> Fraction:
     return (b - a) % 1 or Fraction(1)
 
 
-def default_robot(name: str = "quadruped") -> list[str]:
+def default_robot(name: str = "quadruped", stack: str = "OCS2") -> list[str]:
     """The robot an import writes without `--robot`: OCS2's four legs, contacts only."""
-    return ["# No --robot was given: a contact-only quadruped with OCS2's leg names. OCS2's gaits are",
-            "# stabilised by its MPC, not statically, so no static rule is claimed (`valid when always`);",
+    return [f"# No --robot was given: a contact-only quadruped with OCS2's leg names. {stack} balances its",
+            "# gaits by control, not statically, so no static rule is claimed (`valid when always`);",
             "# give your robot (its rule, positions and joints) with --robot.",
             f"robot {name} {{",
             '    leg LF "left front"',

@@ -1,4 +1,4 @@
-"""`gaitc import ocs2`: another controller's gait file as `.gait` source, written atomically."""
+"""`gaitc import ocs2|champ`: another controller's gait file as `.gait` source, written atomically."""
 
 from __future__ import annotations
 
@@ -30,48 +30,75 @@ def import_ocs2(
     Exit status: 0 written; 1 a malformed file or robot (located diagnostics, nothing written); 2 bad usage.
     """
 
-    def body() -> int:
+    def read(taken: frozenset[str]):
         from ..bridges import ocs2
         from ..bridges.info import InfoError, read_info
-        from ..emit import write_all
-        from ..errors import format_text
         from ..parse import keywords
 
-        if out.is_dir():
-            raise UsageError(f"-o {out}: is a folder; give the .gait file to write")
-        check_out_folder(out.parent, "-o", str(out))
-        if not Path(info).is_file():
-            raise UsageError(f"{info}: no such file")
-        sources: dict[str, str] = {}
         try:
             f = read_info(info)
         except InfoError as e:
-            typer.echo(format_text(e.diagnostic, e.sources), err=True)
-            typer.echo("gaitc: nothing written", err=True)
-            return 1
-        sources.update(f.sources)
-        if robot is None:
-            robot_name, legs, preamble = DEFAULT_ROBOT, {leg: leg for leg in ocs2.OCS2_LEGS}, ocs2.default_robot()
-        else:
-            found = _robot(robot, out)
-            if isinstance(found, int):
-                return found
-            robot_name, legs, preamble = found
-        imported = ocs2.read_gaits(f, keywords(), frozenset({robot_name}))
-        for d in imported.diagnostics:
-            typer.echo(format_text(d, sources), err=True)
-        if imported.errors:
-            typer.echo("gaitc: nothing written", err=True)
-            return 1
-        text = ocs2.gait_source(imported.gaits, info, robot_name, legs, preamble)
-        write_all([(out, text.encode("utf-8"))])
-        if robot is None:
-            typer.echo(f"gaitc: no --robot: wrote robot {DEFAULT_ROBOT!r} (legs LF RF LH RH, contacts only, "
-                       f"`valid when always`) into {out}", err=True)
-        typer.echo(f"wrote {out} ({len(imported.gaits)} gaits)")
-        return 0
+            return [], [e.diagnostic], e.sources, ocs2.OCS2_HEADER
+        res = ocs2.read_gaits(f, keywords(), taken)
+        return res.gaits, res.diagnostics, f.sources, ocs2.OCS2_HEADER
 
-    guard(body)
+    guard(lambda: _import(info, robot, out, "OCS2", read))
+
+
+@import_app.command("champ", cls=Command, short_help="Import CHAMP's gait parameters (gait.yaml).")
+def import_champ(
+    params: str = typer.Argument(..., metavar="GAIT_YAML", help="CHAMP's champ_config/config/gait/gait.yaml."),
+    robot: Optional[str] = typer.Option(None, "--robot", metavar="ROBOT.gait",
+                                        help="A .gait file declaring the robot (legs LF RF LH RH, no joints); "
+                                             "without it a contact-only quadruped is written into OUT."),
+    out: Path = typer.Option(..., "-o", "--out", metavar="OUT.gait", help="The .gait file to write."),
+) -> None:
+    """Write CHAMP's one gait, its trot, as the .gait gait `trot`, with exact phases.
+
+    Exit status: 0 written; 1 a malformed file or robot (located diagnostics, nothing written); 2 bad usage.
+    """
+
+    def read(taken: frozenset[str]):
+        from ..bridges import champ
+
+        res = champ.read_champ(params)
+        return res.gaits, res.diagnostics, res.sources, champ.HEADER
+
+    guard(lambda: _import(params, robot, out, "CHAMP", read))
+
+
+def _import(path: str, robot: str | None, out: Path, stack: str, read) -> int:
+    """The shared body: check the paths and the robot, read, report, write OUT atomically."""
+    from ..bridges import ocs2
+    from ..emit import write_all
+    from ..errors import format_text
+
+    if out.is_dir():
+        raise UsageError(f"-o {out}: is a folder; give the .gait file to write")
+    check_out_folder(out.parent, "-o", str(out))
+    if not Path(path).is_file():
+        raise UsageError(f"{path}: no such file")
+    if robot is None:
+        robot_name, legs, preamble = DEFAULT_ROBOT, {leg: leg for leg in ocs2.OCS2_LEGS}, ocs2.default_robot(
+            DEFAULT_ROBOT, stack)
+    else:
+        found = _robot(robot, out)
+        if isinstance(found, int):
+            return found
+        robot_name, legs, preamble = found
+    gaits, diagnostics, sources, header = read(frozenset({robot_name}))
+    for d in diagnostics:
+        typer.echo(format_text(d, sources), err=True)
+    if any(d.severity == "error" for d in diagnostics):
+        typer.echo("gaitc: nothing written", err=True)
+        return 1
+    text = ocs2.gait_source(gaits, path, robot_name, legs, preamble, header)
+    write_all([(out, text.encode("utf-8"))])
+    if robot is None:
+        typer.echo(f"gaitc: no --robot: wrote robot {DEFAULT_ROBOT!r} (legs LF RF LH RH, contacts only, "
+                   f"`valid when always`) into {out}", err=True)
+    typer.echo(f"wrote {out} ({len(gaits)} gait{'s' if len(gaits) != 1 else ''})")
+    return 0
 
 
 def _robot(path: str, out: Path) -> tuple[str, dict[str, str], list[str]] | int:

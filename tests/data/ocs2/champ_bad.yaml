@@ -1,0 +1,2 @@
+swing_height : 0.05
+stance_duration  0.35
