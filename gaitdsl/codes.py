@@ -356,9 +356,10 @@ IMPORT_RENAMED = ErrorCode(
     'Nothing to do: the gait is written under the new name the message gives (a keyword or a character the '
     '.gait language does not allow in names); its comment keeps the original.')
 IMPORT_ROBOT = ErrorCode(
-    'G614', 'the --robot file has no robot with legs LF RF LH RH', 'error',
-    'robot quad { leg fl leg fr leg hl leg hr }',
-    'Declare one robot whose legs are exactly LF, RF, LH and RH (any order, any case), as OCS2 names them.')
+    'G614', "the --robot file has no robot with the imported file's legs", 'error',
+    'robot quad { leg fl leg fr leg hl leg hr }   (gaitc import ocs2 … --robot)',
+    'Declare one robot whose legs are exactly those the format names (any order, any case): LF RF LH RH for '
+    'OCS2 and CHAMP, AR BR CR CL BL AL for Syropod.')
 IMPORT_ROBOT_JOINTS = ErrorCode(
     'G615', 'the --robot robot declares joints, which an OCS2 gait file has no trajectories for', 'error',
     'robot quad { leg LF leg RF leg LH leg RH joint hip rotary }',
@@ -391,6 +392,17 @@ CHAMP_DUPLICATE_KEY = ErrorCode(
     'G621', 'a key is set twice: the last one counts', 'warning',
     'stance_duration: 0.25\nstance_duration: 0.3',
     'Remove one: ROS loads parameter files with a YAML loader that keeps the last value of a key.')
+
+SYROPOD_SYNTAX = ErrorCode(
+    'G622', 'not a `KEY: VALUE` or `KEY:` line in Syropod gait parameters', 'error',
+    'wave_gait stance_phase 10',
+    'Write nested `key:` blocks of `key: value` lines indented with spaces, and flow mappings on one line '
+    '(`offset_multiplier: {AR: 2, BR: 3, …}`), as Syropod\'s `gait.yaml` does.')
+SYROPOD_PARAMETER = ErrorCode(
+    'G623', 'a Syropod gait parameter is missing or wrong', 'error',
+    'stance_phase: -2',
+    'Give each gait `stance_phase` and `swing_phase` (positive whole numbers), `phase_offset` (≥ 0) and '
+    '`offset_multiplier` with a whole number for each of AR BR CR CL BL AL.')
 
 
 CODES: dict[str, ErrorCode] = {str(c): c for c in globals().copy().values() if isinstance(c, ErrorCode)}

@@ -425,3 +425,65 @@ def test_champ_duplicate_key_keeps_the_last(tmp_path):
     res = champ.read_champ(tmp_path / "g.yaml")
     assert [(d.code, d.span.line, d.span.column) for d in res.diagnostics] == [("G621", 1, 1)]
     assert res.gaits[0].period == 1
+
+
+# ----------------------------------------------------------------- Syropod
+
+def test_syropod_gaits_are_exact_in_control_ticks(tmp_path):
+    from gaitdsl.bridges import syropod
+
+    res = syropod.read_syropod(DATA / "syropod_gait.yaml")
+    assert not res.diagnostics
+    tri, ripple = res.gaits
+    # tri: base 4, 1/(1 Hz · 0.02 s · 2/4) = 100 ticks -> 25 per unit, odd -> 26: 104 ticks
+    assert tri.period == Fraction(104) * Fraction(1, 50)
+    quarter, three = Fraction(1, 4), Fraction(3, 4)
+    assert [w[0][0] for w in tri.windows] == [three, quarter, three, quarter, three, quarter]
+    # ripple: stance_end = int(5 · 0.5) = 2 units, swing ends at 3 units of 6; offsets 0, 2, 4, 1, 3, 5 units
+    assert ripple.period == 6
+    assert [w[0][0] for w in ripple.windows] == [Fraction(1, 2), Fraction(1, 6), Fraction(5, 6), Fraction(1, 3),
+                                                 Fraction(0), Fraction(2, 3)]
+    assert all(w[0][1] == (w[0][0] + Fraction(5, 6)) % 1 for w in ripple.windows)
+    out = tmp_path / "s.gait"
+    p = run_gaitc("import", "syropod", DATA / "syropod_gait.yaml", "-o", out, "--step-frequency", "0.8")
+    assert p.returncode == 0, p.stderr
+    chk = gaitdsl.check([str(out)])
+    assert not chk.diagnostics
+    # at 0.8 Hz: 1.25 / 0.02 / 0.5 = 125 ticks, 31.25 per unit -> 31, odd -> 32: 128 ticks = 2.56 s
+    assert chk.gaits["tri"].gait.period == Fraction(256, 100)
+    for g in syropod.read_syropod(DATA / "syropod_gait.yaml", "0.8").gaits:
+        a = chk.gaits[g.name]
+        assert [(iv.start, iv.end, iv.mask) for iv in a.stance.intervals] == g.contact_schedule()
+
+
+@pytest.mark.parametrize("text,code,line,col", [
+    ("g:\n  stance_phase 2\n", "G622", 2, 3),
+    ("g:\n  stance_phase: 2.5\n  swing_phase: 1\n  phase_offset: 1\n"
+     "  offset_multiplier: {AR: 0, BR: 1, CR: 0, CL: 1, BL: 0, AL: 1}\n", "G623", 2, 17),
+    ("g:\n  stance_phase: 2\n  swing_phase: 1\n  phase_offset: 1\n"
+     "  offset_multiplier: {AR: 0, BR: 1, CR: 0, CL: 1, BL: 0}\n", "G623", 5, 3),
+    ("g:\n  stance_phase: 2\n  swing_phase: 1\n  phase_offset: 1\n"
+     "  offset_multiplier: {AR: 0, BR: 1, CR: 0, CL: 1, BL: 0, AL: 1, XX: 2}\n", "G623", 5, 65),
+    ("g:\n  stance_phase: 2\n", "G623", 1, 1),
+])
+def test_syropod_malformed_is_located(tmp_path, text, code, line, col):
+    (tmp_path / "g.yaml").write_text(text, encoding="utf-8")
+    p = run_gaitc("import", "syropod", tmp_path / "g.yaml", "-o", tmp_path / "o.gait")
+    assert p.returncode == 1
+    assert f"g.yaml:{line}:{col}: error[{code}]" in p.stderr, p.stderr
+    assert not (tmp_path / "o.gait").exists()
+
+
+def test_syropod_onto_a_hexapod_robot(tmp_path):
+    (tmp_path / "hex.gait").write_text("robot hex {\n" + "".join(f"    leg {leg.lower()}\n" for leg in
+                                                                   ("AL", "BL", "CL", "AR", "BR", "CR"))
+                                       + "    valid when stance >= 3\n}\n", encoding="utf-8")
+    out = tmp_path / "s.gait"
+    p = run_gaitc("import", "syropod", DATA / "syropod_gait.yaml", "-o", out, "--robot", tmp_path / "hex.gait")
+    assert p.returncode == 0, p.stderr
+    res = gaitdsl.check([str(out)])
+    assert not res.errors and res.gaits["tri"].robot.name == "hex"
+    # legs matched by id: al bl cl ar br cr take AL BL CL AR BR CR's offsets
+    assert res.gaits["tri"].gait.offsets == (Fraction(1, 4), Fraction(3, 4)) * 3
+    p = run_gaitc("import", "syropod", DATA / "syropod_gait.yaml", "-o", out, "--robot", DATA / "dog.gait")
+    assert p.returncode == 1 and "error[G614]" in p.stderr and "AR BR CR CL BL AL" in p.stderr

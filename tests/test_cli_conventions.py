@@ -14,7 +14,7 @@ from gaitdsl import __version__
 from gaitdsl.cli import app
 
 COMMANDS = [[], ["check"], ["check", "validity"], ["report"], ["compile"], ["transition"], ["plot"], ["simulate"],
-            ["import"], ["import", "ocs2"], ["import", "champ"]]
+            ["import"], ["import", "ocs2"], ["import", "champ"], ["import", "syropod"]]
 WIDTHS = (80, 120)
 
 

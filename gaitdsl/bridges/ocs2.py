@@ -325,10 +325,12 @@ OCS2_HEADER = ("OCS2 gait file: list, modeSequence, switchingTimes",
 
 
 def gait_source(gaits: list[ImportedGait], info_name: str, robot_name: str, leg_ids: dict[str, str],
-                preamble: list[str], header: tuple[str, ...] = OCS2_HEADER) -> str:
-    """`.gait` source for imported gaits on `robot_name`; `leg_ids` maps OCS2 legs to the robot's
-    ids, in the robot's leg order; `preamble` is the import line or robot declaration;
-    `header`: what the file was (its first line) and how it was read."""
+                preamble: list[str], header: tuple[str, ...] = OCS2_HEADER,
+                legs: tuple[str, ...] = OCS2_LEGS) -> str:
+    """`.gait` source for imported gaits on `robot_name`; `leg_ids` maps the format's legs (`legs`,
+    the order of `ImportedGait.windows`) to the robot's ids, in the robot's leg order; `preamble`
+    is the import line or robot declaration; `header`: what the file was (its first line) and how
+    it was read."""
     out = [f"# Imported by gaitc from {info_name} ({header[0]}).", *(f"# {line}" for line in header[1:]), ""]
     out += preamble
     for g in gaits:
@@ -336,7 +338,7 @@ def gait_source(gaits: list[ImportedGait], info_name: str, robot_name: str, leg_
                 f"gait {g.name} on {robot_name} {{",
                 f"    period {decimal(g.period)} s"]
         order = list(leg_ids)  # OCS2 legs in the robot's order
-        wins = {leg: g.windows[OCS2_LEGS.index(leg)] for leg in order}
+        wins = {leg: g.windows[legs.index(leg)] for leg in order}
         if all(len(w) <= 1 for w in wins.values()):
             offsets = [gait_number(w[0][0]) if w else "0" for w in wins.values()]
             duties = [gait_number(_duty(w[0])) if w else "0" for w in wins.values()]
@@ -361,25 +363,26 @@ def _duty(window: tuple[Fraction, Fraction]) -> Fraction:
     return (b - a) % 1 or Fraction(1)
 
 
-def default_robot(name: str = "quadruped", stack: str = "OCS2") -> list[str]:
-    """The robot an import writes without `--robot`: OCS2's four legs, contacts only."""
-    return [f"# No --robot was given: a contact-only quadruped with OCS2's leg names. {stack} balances its",
-            "# gaits by control, not statically, so no static rule is claimed (`valid when always`);",
+OCS2_LABELS = {"LF": "left front", "RF": "right front", "LH": "left hind", "RH": "right hind"}
+
+
+def default_robot(name: str = "quadruped", stack: str = "OCS2", labels: dict[str, str] = OCS2_LABELS) -> list[str]:
+    """The robot an import writes without `--robot`: the format's legs (`labels`: id -> label,
+    in order), contacts only."""
+    return [f"# No --robot was given: a contact-only robot with {stack}'s leg names. Its balance comes from",
+            f"# {stack}'s controller, not from a static rule gaitc could check (`valid when always`);",
             "# give your robot (its rule, positions and joints) with --robot.",
             f"robot {name} {{",
-            '    leg LF "left front"',
-            '    leg RF "right front"',
-            '    leg LH "left hind"',
-            '    leg RH "right hind"',
+            *(f'    leg {leg} "{label}"' for leg, label in labels.items()),
             "    valid when always",
             "}"]
 
 
-def robot_legs(robot: Robot) -> dict[str, str] | None:
-    """OCS2 leg -> the robot's leg id, in the robot's leg order; None unless its legs are exactly
-    LF RF LH RH (matched without regard to case)."""
+def robot_legs(robot: Robot, legs: tuple[str, ...] = OCS2_LEGS) -> dict[str, str] | None:
+    """The format's leg -> the robot's leg id, in the robot's leg order; None unless the robot's
+    legs are exactly `legs` (matched without regard to case)."""
     ids = {leg.id.upper(): leg.id for leg in robot.legs}
-    if len(robot.legs) != len(OCS2_LEGS) or set(ids) != set(OCS2_LEGS):
+    if len(robot.legs) != len(legs) or set(ids) != set(legs):
         return None
     return {leg.id.upper(): leg.id for leg in robot.legs}
 
