@@ -487,3 +487,9 @@ def test_syropod_onto_a_hexapod_robot(tmp_path):
     assert res.gaits["tri"].gait.offsets == (Fraction(1, 4), Fraction(3, 4)) * 3
     p = run_gaitc("import", "syropod", DATA / "syropod_gait.yaml", "-o", out, "--robot", DATA / "dog.gait")
     assert p.returncode == 1 and "error[G614]" in p.stderr and "AR BR CR CL BL AL" in p.stderr
+
+
+def test_a_byte_order_mark_is_part_of_the_first_key_as_in_boost():
+    f = parse_info("\ufefflist { [0] t }\nt { modeSequence { [0] STANCE } switchingTimes { [0] 0 [1] 1 } }\n")
+    res = ocs2.read_gaits(f)
+    assert [d.code for d in res.diagnostics] == ["G604"] and "byte-order mark" in res.diagnostics[0].hint

@@ -127,9 +127,11 @@ def read_gaits(info: InfoFile, keywords: frozenset[str] = frozenset(), taken: fr
     names = _vector(lst, "list", out.diagnostics) if lst is not None else []
     if not names:
         at = lst.key_span if lst is not None else Span(file, 1, 1, 1, 2)
+        bom = lst is None and bool(root.children) and root.children[0].key.startswith("\ufeff")
         out.diagnostics.append(diag(codes.OCS2_NO_LIST, "no gaits: the file has no `list` naming them" if lst is None
                                     else "`list` names no gaits (its first entry must be `[0]`)", at,
-                                    "add a top-level `list { [0] NAME … }` naming each gait block"))
+                                    "save the file without a byte-order mark: boost reads it as part of the first "
+                                    "key" if bom else "add a top-level `list { [0] NAME … }` naming each gait block"))
         return out
     seen: dict[str, Node] = {}
     used: set[str] = set(taken)
