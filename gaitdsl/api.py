@@ -153,8 +153,11 @@ def compile_outputs(res: Result, out_dir: Path, formats: list[str], samples: int
     if "ocs2" in formats:
         from .bridges.ocs2 import export_info
 
+        gaits, transitions = res.gaits, res.transitions
         named = [res.analyses[n] for n in res.reported]
-        text, ds = export_info(named, list(dict.fromkeys(a.span.file for a in named)))
+        text, ds = export_info([gaits[n] for n in res.reported if n in gaits],
+                               [transitions[n] for n in res.reported if n in transitions],
+                               list(dict.fromkeys(a.span.file for a in named)))
         res.checked.diagnostics.extend(ds)
         if blocking_errors(res, allow_invalid):
             return []

@@ -31,8 +31,9 @@ from ..errors import Diagnostic, Span, diag
 from .info import InfoFile, Node
 
 if TYPE_CHECKING:
-    from ..analysis import Analysis
+    from ..analysis import Analysis, GaitAnalysis
     from ..model import Robot
+    from ..timeline import TransitionAnalysis
 
 OCS2_LEGS = ("LF", "RF", "LH", "RH")  # OCS2's contact-flag order; bit i of a mode mask is OCS2_LEGS[i]
 ALL_LEGS = (1 << len(OCS2_LEGS)) - 1
@@ -403,52 +404,55 @@ class Block:
     duration: str | None = None  # transitions
 
 
-def export_info(analyses: list[Analysis], sources: list[str]) -> tuple[str, list[Diagnostic]]:
-    """gait.info text for gaits and transitions (in that order within the file), and the
-    diagnostics of the export: G616 for robots whose legs are not OCS2's, G617/G618 for times
-    that are not terminating decimals. The text is meaningful only without errors."""
+def export_info(gaits: list[GaitAnalysis], transitions: list[TransitionAnalysis],
+                sources: list[str]) -> tuple[str, list[Diagnostic]]:
+    """gait.info text for gaits and transitions, and the diagnostics of the export: G616 for
+    robots whose legs are not OCS2's, G617/G618 for times that are not terminating decimals.
+    The text is meaningful only without errors."""
     ds: list[Diagnostic] = []
     blocks: list[Block] = []
     refused: set[str] = set()
-    for a in analyses:
-        robot = a.robot
-        legs = robot_legs(robot)
-        if legs is None:
-            if robot.name not in refused:
-                refused.add(robot.name)
-                ds.append(diag(codes.EXPORT_LEGS,
-                               f"{a.kind} `{a.name}` is on robot `{robot.name}`, whose legs "
-                               f"({' '.join(robot.leg_ids)}) are not OCS2's LF RF LH RH", robot.span,
-                               "export quadrupeds with leg ids LF, RF, LH and RH; OCS2's modes name exactly "
-                               "those four legs"))
+    for g in gaits:
+        modes = _modes(g, refused, ds)
+        if modes is None:
             continue
-        stance = a.stance
-        if stance is None:  # (a transition that did not analyse: its errors block the export)
+        period = g.gait.period
+        times = _times(g, [iv.start * period for iv in g.stance.intervals] + [period], ds)
+        if times is not None:
+            blocks.append(Block(g.name, "gait", modes, times, f"gait {g.name} from {g.span.file}:{g.span.line}"))
+    for t in transitions:
+        modes = _modes(t, refused, ds)
+        if modes is None or t.stance is None:
             continue
-        to_ocs2 = [OCS2_LEGS.index(leg.id.upper()) for leg in robot.legs]
-
-        def ocs2_mask(mask: int, to_ocs2: list[int] = to_ocs2) -> int:
-            return sum(1 << j for i, j in enumerate(to_ocs2) if mask >> i & 1)
-
-        ivs = stance.intervals
-        modes = tuple(mode_name(ocs2_mask(iv.mask)) for iv in ivs)
-        if a.kind == "gait":
-            period = a.gait.period  # type: ignore[attr-defined]
-            exact = [iv.start * period for iv in ivs] + [period]
-        else:
-            exact = [iv.start for iv in ivs[1:]] + [a.duration]  # type: ignore[attr-defined]
-        times = _times(a, exact, ds)
-        if times is None:
-            continue
-        comment = f"{a.kind} {a.name} from {a.span.file}:{a.span.line}"
-        if a.kind == "gait":
-            blocks.append(Block(a.name, "gait", modes, times, comment))
-        else:
-            t = a.transition  # type: ignore[attr-defined]
-            comment += (f": from {t.source_gait.name} to {t.target_gait.name}, which runs on after "
-                        f"the duration (at period {_shown(t.target_period)} s)")
-            blocks.append(Block(a.name, "transition", modes, times[:-1], comment, times[-1]))
+        times = _times(t, [iv.start for iv in t.stance.intervals[1:]] + [t.duration], ds)
+        if times is not None:
+            tr = t.transition
+            comment = (f"transition {t.name} from {t.span.file}:{t.span.line}: from {tr.source_gait.name} to "
+                       f"{tr.target_gait.name}, which runs on after the duration (at period "
+                       f"{_shown(tr.target_period)} s)")
+            blocks.append(Block(t.name, "transition", modes, times[:-1], comment, times[-1]))
     return _layout(blocks, sources), ds
+
+
+def _modes(a: Analysis, refused: set[str], ds: list[Diagnostic]) -> tuple[str, ...] | None:
+    """OCS2's names of `a`'s stance intervals; None (with G616 once per robot) when its robot's
+    legs are not OCS2's, or when it has no stance intervals (a transition whose errors block
+    the export anyway)."""
+    robot = a.robot
+    if robot_legs(robot) is None:
+        if robot.name not in refused:
+            refused.add(robot.name)
+            ds.append(diag(codes.EXPORT_LEGS,
+                           f"{a.kind} `{a.name}` is on robot `{robot.name}`, whose legs "
+                           f"({' '.join(robot.leg_ids)}) are not OCS2's LF RF LH RH", robot.span,
+                           "export quadrupeds with leg ids LF, RF, LH and RH; OCS2's modes name exactly "
+                           "those four legs"))
+        return None
+    if a.stance is None:
+        return None
+    to_ocs2 = [OCS2_LEGS.index(leg.id.upper()) for leg in robot.legs]
+    return tuple(mode_name(sum(1 << j for i, j in enumerate(to_ocs2) if iv.mask >> i & 1))
+                 for iv in a.stance.intervals)
 
 
 def _shown(x: Fraction) -> str:
