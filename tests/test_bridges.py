@@ -493,3 +493,21 @@ def test_a_byte_order_mark_is_part_of_the_first_key_as_in_boost():
     f = parse_info("\ufefflist { [0] t }\nt { modeSequence { [0] STANCE } switchingTimes { [0] 0 [1] 1 } }\n")
     res = ocs2.read_gaits(f)
     assert [d.code for d in res.diagnostics] == ["G604"] and "byte-order mark" in res.diagnostics[0].hint
+
+
+def test_several_windows_check_end_to_end_once_the_language_has_them(tmp_path):
+    out = tmp_path / "skip.gait"
+    p = import_cli(DATA / "skip.info", out)
+    assert p.returncode == 0, p.stderr
+    res = gaitdsl.check([str(out)])
+    if any(d.code == "G102" and "stance" in d.message for d in res.errors):
+        pytest.skip("`leg ID stance A -> B, …` is not in this branch's language yet (issue 14, part 1)")
+    assert not res.errors, res.errors
+    modes = {g.name: g for g in imported("skip.info").gaits}
+    for name, a in res.gaits.items():
+        assert schedule_of_analysis(a) == modes[name].contact_schedule(), name
+    # and back: export, re-import, the same schedules
+    assert run_gaitc("compile", out, "-f", "ocs2", "-o", tmp_path / "exp").returncode == 0
+    again = ocs2.read_gaits(read_info(tmp_path / "exp" / "gait.info"))
+    assert [(g.name, g.period, g.contact_schedule()) for g in again.gaits] == \
+           [(g.name, g.period, g.contact_schedule()) for g in modes.values()]
