@@ -1,2 +1,0 @@
-swing_height : 0.05
-stance_duration  0.35
