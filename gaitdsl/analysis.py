@@ -16,8 +16,8 @@ from . import codes
 from .errors import Diagnostic, Span, diag
 from .model import Gait, Robot
 from .rules import Evaluator, rule_text
-from .shapes import Curve, ShapeProblem, build_curve
-from .stance import Interval, class_name, stance_intervals
+from .shapes import Curve, ShapeProblem, build_leg_curve
+from .stance import Interval, class_name, sweep
 
 if TYPE_CHECKING:
     from .compile import SampledTable
@@ -173,10 +173,35 @@ def _rule_site(gait: Gait):
     return gait.span
 
 
+def _window_speed_mismatch(gait: Gait, ds: list[Diagnostic]) -> None:
+    """G330 over every stance window of every leg (`Gait.window_speeds`)."""
+    speeds = gait.window_speeds()
+    assert speeds is not None  # (the caller has ground speeds)
+    flat = [(v, i, w) for i, row in enumerate(speeds) for w, v in enumerate(row)]
+    mean = sum((v for v, _, _ in flat), Fraction(0)) / len(flat)
+    hi, lo = max(flat), min(flat)
+    if mean == 0 or (hi[0] - lo[0]) / abs(mean) <= SPEED_MISMATCH:
+        return
+
+    def where(x: tuple[Fraction, int, int]) -> str:
+        ws = gait.leg_windows(x[1])
+        leg = gait.robot.legs[x[1]].id
+        if len(ws) == 1:
+            return f"leg {leg}"
+        w = ws[x[2]]
+        return f"leg {leg} in its window {fmt_phase(w.start)} -> {fmt_phase(w.end)}"
+
+    ds.append(diag(codes.GROUND_SPEED_MISMATCH, f"legs push at different ground speeds in gait {gait.name!r}: "
+                   f"{where(hi)} at {float(hi[0]):.4g} m/s, {where(lo)} at {float(lo[0]):.4g} m/s "
+                   f"({float((hi[0] - lo[0]) / abs(mean)) * 100:.3g} % apart); they will slip", gait.span,
+                   "a window pushes its leg's stride share (stride / windows) in its own duration: give the legs "
+                   "windows of equal length, or strides in proportion"))
+
+
 def analyse(gait: Gait) -> GaitAnalysis:
     """Everything `check validity` and `report` say about one gait."""
     robot = gait.robot
-    intervals = stance_intervals(gait.offsets, gait.duties)
+    intervals = sweep([gait.stance_pieces(i) for i in range(len(robot.legs))], Fraction(0), Fraction(1))
     stance = analyse_intervals(intervals, robot, gait.rule, gait.dynamic)
     out = GaitAnalysis(gait, stance, gait.ground_speeds(), [])
     ds = out.diagnostics
@@ -191,7 +216,9 @@ def analyse(gait: Gait) -> GaitAnalysis:
     if all(d == 0 for d in gait.duties):
         ds.append(diag(codes.NEVER_TOUCHES_GROUND, f"gait {gait.name!r} never puts a foot down", gait.span))
     g = out.ground_speeds
-    if g:
+    if g and gait.windowed:
+        _window_speed_mismatch(gait, ds)
+    elif g:
         mean = sum(g, Fraction(0)) / len(g)
         if mean != 0 and (max(g) - min(g)) / abs(mean) > SPEED_MISMATCH:
             fast = robot.legs[g.index(max(g))].id
@@ -219,7 +246,7 @@ def analyse(gait: Gait) -> GaitAnalysis:
         for j, joint in enumerate(robot.joints):
             shape = gait.shapes[i][j]
             try:
-                c = build_curve(shape, gait.duties[i], joint)
+                c = build_leg_curve(shape, gait.steps(i), joint)
             except ShapeProblem as e:
                 failed = True
                 problem(e.code, leg, joint, e.message, shape.span, e.hint)

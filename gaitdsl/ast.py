@@ -186,14 +186,31 @@ class ShapeDecl(NamedTuple):
     file: str
 
 
-SettingKey = Literal["period", "frequency", "stride", "offset", "duty", "shape"]
+SettingKey = Literal["period", "frequency", "stride", "offset", "duty", "shape", "stance"]
+
+
+@dataclass(frozen=True)
+class Window:
+    """One stance window `A -> B` of a `leg ID stance …` line (phases of the cycle)."""
+
+    start: Num
+    end: Num
+    span: Span
+
+
+@dataclass(frozen=True)
+class Windows:
+    """A `leg ID stance A -> B, …` line's windows, as written."""
+
+    windows: tuple[Window, ...]
+    span: Span
 
 
 class GaitSetting(NamedTuple):
     """One line of a gait block; `leg` is set for `leg ID …` overrides."""
 
     key: SettingKey
-    value: Values | ShapeExpr
+    value: Values | ShapeExpr | Windows
     leg: Name | None
     joint: Name | None
     span: Span

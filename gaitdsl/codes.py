@@ -207,6 +207,34 @@ NEVER_TOUCHES_GROUND = ErrorCode(
     'duty 0',
     'Give some leg a positive duty factor, unless the gait is meant to be airborne.')
 
+WINDOW_OUT_OF_RANGE = ErrorCode(
+    'G340', 'stance window outside the cycle', 'error',
+    'leg LF stance 0.8 -> 1.2',
+    'Write each window `A -> B` with phases 0 ≤ A < 1 and 0 ≤ B ≤ 1 (a window with B < A wraps past the end of '
+    'the cycle: `0.8 -> 0.2`).')
+EMPTY_WINDOW = ErrorCode(
+    'G341', 'empty stance window', 'error',
+    'leg LF stance 0.3 -> 0.3',
+    'Give the window a positive length, or remove it; a leg that never lifts is `stance 0 -> 1`.')
+WINDOWS_OVERLAP = ErrorCode(
+    'G342', 'stance windows overlap', 'error',
+    'leg LF stance 0 -> 0.4, 0.3 -> 0.6',
+    "Make the leg's windows disjoint: the message names the two that share phases.")
+WINDOWS_TOUCH = ErrorCode(
+    'G343', 'stance windows touch', 'error',
+    'leg LF stance 0 -> 0.2, 0.2 -> 0.5',
+    'Two windows that meet are one stance: merge them into one window (`0 -> 0.5`), or leave a flight between.')
+WINDOWS_WITH_OFFSET_DUTY = ErrorCode(
+    'G344', 'stance windows and offset/duty for one leg', 'error',
+    'leg LF stance 0 -> 0.2, 0.5 -> 0.7\nleg LF duty 0.5',
+    "Give a leg either its stance windows or its offset and duty, not both; a one-value `offset`/`duty` line "
+    "for all legs applies only to the legs without windows.")
+WINDOWED_TRANSITION = ErrorCode(
+    'G345', 'transitions of gaits with several stance windows per leg are not supported yet', 'error',
+    'transition t on r { from skipping at 0 … }   # skipping has a leg with 2 windows',
+    'Transition between gaits whose legs each have one stance window (offset/duty); windowed gaits can be '
+    'checked, reported, plotted and compiled.')
+
 # ---- G4xx: transitions
 
 NOT_A_LIFTOFF = ErrorCode(

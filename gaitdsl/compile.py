@@ -20,6 +20,7 @@ from fractions import Fraction
 import numpy as np
 
 from .analysis import GaitAnalysis
+from .model import Step
 from .stance import Interval
 
 DEFAULT_SAMPLES = 1000
@@ -61,6 +62,33 @@ def _local_phase(k: np.ndarray, n: int, offset: Fraction, duty: Fraction):
     return u, np.asarray(stance, dtype=bool), np.asarray(wrapped, dtype=bool)
 
 
+def _windowed_local_phase(k: np.ndarray, n: int, steps: tuple[Step, ...]):
+    """`_local_phase` for a leg with several stance windows: u is the phase since the first
+    window's touchdown (the leg curve's origin, `shapes.build_leg_curve`), stance is exact
+    (integer arithmetic on a common denominator), and float u is kept inside the step and
+    part the exact test decided."""
+    origin = steps[0].start
+    q = math.lcm(*(x.denominator for st in steps for x in (st.start, st.stance, st.length)))
+    kk = [int(x) for x in k]
+    p = origin * q  # an integer: q is a multiple of origin's denominator
+    assert p.denominator == 1
+    nq = n * q
+    num = [(x * q - int(p) * n) % nq for x in kk]  # u = num / (n q), exactly
+    # each step's touchdown and liftoff on the same scale
+    tds = [int((st.start - origin) % 1 * nq) for st in steps]
+    lifts = [td + int(st.stance * nq) for td, st in zip(tds, steps, strict=True)]
+    which = np.searchsorted(np.array(tds, dtype=object), np.array(num, dtype=object), side="right") - 1
+    stance = np.array([x < lifts[j] for x, j in zip(num, which, strict=True)], dtype=bool)
+    wrapped = np.array([x * q < int(p) * n for x in kk], dtype=bool)
+    u = np.array([float(Fraction(x, nq)) for x in num])
+    lift_f = np.array([float(Fraction(x, nq)) for x in lifts])[which]
+    td_f = np.array([float(Fraction(x, nq)) for x in tds])[which]
+    u = np.where(stance & (u >= lift_f), np.nextafter(lift_f, 0.0), u)
+    u = np.where(~stance & (u < lift_f), lift_f, u)
+    u = np.where(u < td_f, td_f, u)
+    return u, stance, wrapped
+
+
 def gait_table(a: GaitAnalysis, samples: int = DEFAULT_SAMPLES) -> SampledTable:
     """Sample a checked gait at phases k/samples, k = 0..samples-1, and verify the result."""
     g = a.gait
@@ -73,17 +101,21 @@ def gait_table(a: GaitAnalysis, samples: int = DEFAULT_SAMPLES) -> SampledTable:
     vel = np.zeros((samples, n_legs, n_joints))
     f = float(g.frequency)
     for i in range(n_legs):
-        u, stance, wrapped = _local_phase(k, samples, g.offsets[i], g.duties[i])
+        if g.windowed and g.windows[i] is not None:
+            u, stance, wrapped = _windowed_local_phase(k, samples, g.steps(i))
+        else:
+            u, stance, wrapped = _local_phase(k, samples, g.offsets[i], g.duties[i])
+            d = float(g.duties[i])
+            # keep float u on the side of the liftoff knot that the exact test decided
+            u = np.where(stance & (u >= d), np.nextafter(d, 0.0), u)
+            u = np.where(~stance & (u < d), d, u)
         contact[:, i] = stance
-        d = float(g.duties[i])
-        # keep float u on the side of the liftoff knot that the exact test decided
-        u = np.where(stance & (u >= d), np.nextafter(d, 0.0), u)
-        u = np.where(~stance & (u < d), d, u)
         for j, joint in enumerate(robot.joints):
-            theta, dtheta = a.curves[i][j].evaluate(u)
+            curve = a.curves[i][j]
+            theta, dtheta = curve.evaluate(u)
             if joint.kind == "rotary":
-                # θ − 2π·wrapped, in place (subtracting 2π·0 = 0.0 changes no value)
-                np.subtract(theta, 2 * math.pi, out=theta, where=wrapped)
+                # θ − turn·wrapped, in place (a turn is 2π per step; subtracting 0.0 changes no value)
+                np.subtract(theta, curve.slope, out=theta, where=wrapped)
             pos[:, i, j] = theta
             np.multiply(dtheta, f, out=vel[:, i, j])
     table = SampledTable("gait", grid, pos, vel, contact, tuple(robot.leg_ids),
@@ -123,7 +155,7 @@ def verify_gait_table(a: GaitAnalysis, t: SampledTable) -> None:
         for j, joint in enumerate(g.robot.joints):
             col = t.position[:, i, j]
             step = a.curves[i][j].max_rate() / t.samples
-            turn = 2 * math.pi if joint.kind == "rotary" else 0.0
+            turn = a.curves[i][j].slope  # what one cycle adds: 2π per step of a rotary joint, else 0
             closed = np.append(col, col[0] + turn)
             jumps = np.abs(np.diff(closed))
             # rounding grows with the angles' magnitude (a centre of 1e9 rad has ulps of 1e-7)

@@ -143,6 +143,14 @@ class _ReportHead(_Model):
     gaitc: Literal[1] = Field(description="The format version of the report.")
 
 
+class StanceWindow(_Model):
+    """One stance window `start -> end` of a leg (`leg ID stance A -> B`)."""
+
+    start: Phase = Field(description="Touchdown phase, in [0, 1).")
+    end: float = Field(gt=0, le=1, description="Liftoff phase, in (0, 1]; below `start` when the window wraps "
+                                              "past the end of the cycle ([start, 1) ∪ [0, end)).")
+
+
 class GaitReport(_ReportHead):
     """The report of one gait (`gaitc report --format json`), without its table."""
 
@@ -158,12 +166,21 @@ class GaitReport(_ReportHead):
     frequency_hz: float = Field(gt=0, description="1 / period_s.")
     offset: list[Phase] = Field(description="Each leg's phase offset, in [0, 1) (L entries).")
     duty: list[Phase] = Field(description="Each leg's duty factor, in [0, 1] (L entries).")
+    stance_windows: list[list[StanceWindow] | None] = _absent(
+        "Each leg's stance windows (L entries), for a gait with a `leg ID stance A -> B, …` line: the leg's "
+        "windows sorted by start, or null for a leg given by offset and duty (its one window is [offset, offset "
+        "+ duty)). There `offset` is a windowed leg's first window start and `duty` its windows' total length. "
+        "Absent when no leg has windows.")
     stride_m: list[float] = _absent("Each leg's stride, metres; absent when the gait declares none.")
     ground_speed_m_s: float = _absent("The gait's ground speed, m/s: the mean of the legs'; absent without "
                                       "strides.")
     ground_speed_per_leg_m_s: list[float] = _absent(
         "The ground speed each leg's stance pushes at, m/s (L entries; G330 when they differ); absent "
         "without strides.")
+    ground_speed_per_window_m_s: list[list[float]] = _absent(
+        "The ground speed of each stance window of each leg, m/s ([L][windows]; a leg without windows has "
+        "one): the leg's stride shared equally by its windows, over each window's duration (docs/language.md). "
+        "Absent without strides or without windows.")
     stance: Stance = Field(description="The exact stance analysis over one cycle (phase).")
     validity: Validity = Field(description="The rule's verdict.")
     joints: list[Joint] = _absent("Per joint speeds; absent on a robot without joints.")

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .errors import Diagnostic, format_text
-from .report import airborne_text, legs_of, num, stance_range
+from .report import airborne_text, legs_of, num, stance_range, windows_text
 
 if TYPE_CHECKING:
     from .analysis import StanceAnalysis
@@ -107,12 +107,14 @@ def _gait_section(res: Result, name: str) -> str:
     if not (r.joints and not a.curves):
         out.append(_figure(res, name))
     head = '<tr><th class="l">leg</th><th class="l">label</th><th>offset</th><th>duty</th>' + \
-        ("<th>stride (m)</th>" if g.strides else "") + "</tr>"
+        ("<th>stride (m)</th>" if g.strides else "") + \
+        ('<th class="l">stance windows</th>' if g.windowed else "") + "</tr>"
     rows = [head]
     for i, leg in enumerate(r.legs):
+        windows = (f'<td class="l">{escape(windows_text(g.leg_windows(i)))}</td>' if g.windowed else "")
         rows.append(f'<tr><td class="l">{escape(leg.id)}</td><td class="l">{escape(leg.label or "")}</td>'
                     f"<td>{num(g.offsets[i])}</td><td>{num(g.duties[i])}</td>"
-                    + (f"<td>{num(g.strides[i])}</td>" if g.strides else "") + "</tr>")
+                    + (f"<td>{num(g.strides[i])}</td>" if g.strides else "") + windows + "</tr>")
     out.append("<h3>parameters</h3><table>" + "".join(rows) + "</table>")
     out.append("<h3>stance intervals</h3>" + _stance_table(s, r, "phase"))
     out.append(_diagnostics(res, a.diagnostics))

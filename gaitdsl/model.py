@@ -13,6 +13,7 @@ from typing import Literal
 
 from .errors import Span
 from .rules import Rule
+from .stance import leg_stance_pieces
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -64,6 +65,36 @@ class Shape:
     span: Span | None = None
 
 
+@dataclass(frozen=True)
+class Window:
+    """One stance window of a leg: [start, start + length) mod 1, in phases of the cycle."""
+
+    start: Fraction  # in [0, 1)
+    length: Fraction  # in (0, 1]
+
+    @property
+    def end(self) -> Fraction:
+        """The liftoff phase B as `A -> B` writes it: in (0, 1], below `start` when the
+        window wraps past the end of the cycle."""
+        e = self.start + self.length
+        return e if e <= 1 else e - 1
+
+
+@dataclass(frozen=True)
+class Step:
+    """One stance window and the flight after it, up to the leg's next touchdown: the span
+    over which a leg's shape plays once (`start` is the touchdown, `length` its whole span)."""
+
+    start: Fraction  # touchdown phase in [0, 1)
+    stance: Fraction  # stance length (a fraction of the cycle)
+    length: Fraction  # stance + the flight to the next touchdown
+
+    @property
+    def duty(self) -> Fraction:
+        """The stance share of this step: the duty the shape is stretched with."""
+        return self.stance / self.length
+
+
 @dataclass(frozen=True, kw_only=True)
 class Gait:
     name: str
@@ -71,24 +102,65 @@ class Gait:
     span: Span
     robot: Robot
     period: Fraction  # seconds
-    offsets: tuple[Fraction, ...]  # ρᵢ in [0, 1)
-    duties: tuple[Fraction, ...]  # δᵢ in [0, 1]
+    offsets: tuple[Fraction, ...]  # ρᵢ in [0, 1); a windowed leg: its first window's start
+    duties: tuple[Fraction, ...]  # δᵢ in [0, 1]; a windowed leg: its windows' total length
     strides: tuple[Fraction, ...] | None = None  # τᵢ metres
     shapes: tuple[tuple[Shape, ...], ...] = ()  # [leg][joint]
     rule: Rule
     rule_span: Span | None = None
     dynamic: bool = False  # `valid when always`
+    # [leg]: the leg's stance windows sorted by start (`leg ID stance A -> B, …`), or None for
+    # a leg given by offset and duty; () when no leg has windows
+    windows: tuple[tuple[Window, ...] | None, ...] = ()
 
     @property
     def frequency(self) -> Fraction:
         return 1 / self.period
 
+    @property
+    def windowed(self) -> bool:
+        """Whether some leg has its stance given as windows (`leg ID stance …`)."""
+        return any(w is not None for w in self.windows)
+
+    def leg_windows(self, leg: int) -> tuple[Window, ...]:
+        """Leg `leg`'s stance windows; one (offset, duty) window for an offset/duty leg
+        (its length may be 0 or 1 there)."""
+        w = self.windows[leg] if self.windows else None
+        return w if w is not None else (Window(self.offsets[leg], self.duties[leg]),)
+
+    def steps(self, leg: int) -> tuple[Step, ...]:
+        """The leg's steps over one cycle: each window with the flight up to the next window."""
+        ws = self.leg_windows(leg)
+        if len(ws) == 1:
+            return (Step(ws[0].start, ws[0].length, Fraction(1)),)
+        return tuple(Step(w.start, w.length, (nxt.start - w.start) % 1)
+                     for w, nxt in zip(ws, ws[1:] + ws[:1], strict=True))
+
+    def stance_pieces(self, leg: int) -> list[tuple[Fraction, Fraction]]:
+        """Leg `leg`'s stance as sorted disjoint half-open pieces inside [0, 1)."""
+        return sorted(p for w in self.leg_windows(leg) for p in leg_stance_pieces(w.start, w.length))
+
     def ground_speeds(self) -> tuple[Fraction, ...] | None:
-        """γᵢ = τᵢ f / δᵢ (eq. 9) in m/s; None without strides or with a zero duty."""
+        """γᵢ = τᵢ f / δᵢ (eq. 9) in m/s; None without strides or with a zero duty. A windowed
+        leg's δᵢ is its windows' total length: γᵢ is its stance-time mean over its windows."""
         if self.strides is None or any(d == 0 for d in self.duties):
             return None
         f = self.frequency
         return tuple(t * f / d for t, d in zip(self.strides, self.duties, strict=True))
+
+    def window_speeds(self) -> tuple[tuple[Fraction, ...], ...] | None:
+        """[leg][window] ground speed in m/s: a leg's stride τᵢ (per cycle) is shared equally by
+        its kᵢ windows (each plays the shape's stance part once, so each sweeps the same
+        distance), and window w of length l_w pushes at (τᵢ / kᵢ) f / l_w. None as
+        `ground_speeds`."""
+        if self.strides is None or any(d == 0 for d in self.duties):
+            return None
+        f = self.frequency
+        out = []
+        for i, t in enumerate(self.strides):
+            ws = self.leg_windows(i)
+            out.append(tuple(t / len(ws) * f / w.length for w in ws))
+        return tuple(out)
 
 
 @dataclass(frozen=True, kw_only=True)

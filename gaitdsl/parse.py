@@ -412,6 +412,13 @@ class _ToAst(Transformer_NonRecursive):
     def shape_item(self, meta: Meta, joint: Token, shape: ast.ShapeExpr) -> ast.GaitSetting:
         return ast.GaitSetting("shape", shape, None, self._name(joint), self._sp(meta))
 
+    def window(self, meta: Meta, start: _Literal, end: _Literal) -> ast.Window:
+        return ast.Window(self._num(start), self._num(end), self._sp(meta))
+
+    def windows_item(self, meta: Meta, *windows: ast.Window) -> ast.GaitSetting:
+        s = self._sp(meta)
+        return ast.GaitSetting("stance", ast.Windows(windows, s), None, None, s)
+
     def leg_item(self, meta: Meta, leg: ast.Name, setting: ast.GaitSetting) -> ast.GaitSetting:
         """`leg ID …`: the setting, for that leg, spanning the whole line."""
         return setting._replace(leg=leg, span=self._sp(meta))

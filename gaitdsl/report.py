@@ -63,11 +63,17 @@ def gait_report(a: GaitAnalysis) -> dict:
         "offset": [_f(x) for x in g.offsets],
         "duty": [_f(x) for x in g.duties],
     }
+    if g.windowed:
+        out["stance_windows"] = [[{"start": _f(w.start), "end": _f(w.end)} for w in ws] if ws is not None else None
+                                 for ws in g.windows]
     if g.strides is not None:
         out["stride_m"] = [_f(x) for x in g.strides]
     if a.ground_speeds is not None:
         out["ground_speed_m_s"] = _f(a.ground_speed)
         out["ground_speed_per_leg_m_s"] = [_f(x) for x in a.ground_speeds]
+        speeds = g.window_speeds()
+        if g.windowed and speeds is not None:
+            out["ground_speed_per_window_m_s"] = [[_f(x) for x in row] for row in speeds]
     out["stance"] = stance_json(a.stance, r)
     out["validity"] = validity_json(a.stance, r)
     if r.joints and a.curves:
@@ -88,6 +94,11 @@ def gait_report(a: GaitAnalysis) -> dict:
 
 def num(x: Fraction | float, digits: int = 6) -> str:
     return f"{float(x):.{digits}g}"
+
+
+def windows_text(windows) -> str:
+    """A leg's stance windows as `A -> B, …` (phases as decimals)."""
+    return ", ".join(f"{num(w.start)} -> {num(w.end)}" for w in windows)
 
 
 def stance_table_text(s: StanceAnalysis, robot: Robot, unit: str = "phase") -> list[str]:
@@ -135,6 +146,8 @@ def gait_text(a: GaitAnalysis) -> str:
         row = f"    {leg.id:<8} {num(g.offsets[i]):>8} {num(g.duties[i]):>8}"
         if g.strides:
             row += f" {num(g.strides[i]):>9}"
+        if g.windowed and g.windows[i] is not None:
+            row += f"  stance {windows_text(g.leg_windows(i))}"
         lines.append(row)
     lines += stance_table_text(a.stance, r)
     s = a.stance

@@ -16,7 +16,7 @@ from fractions import Fraction
 import numpy as np
 
 from . import codes
-from .model import Joint, Shape
+from .model import Joint, Shape, Step
 
 TWO_PI = 2 * math.pi
 CLOSE_TOL = 1e-9  # rad; keyframes given at both ends of a seam must agree this well
@@ -197,3 +197,62 @@ def build_curve(shape: Shape, duty: Fraction, joint: Joint) -> Curve:
     us = sorted(knots)
     rs = [knots[u] - slope * u for u in us]
     return (_linear if shape.kind == "linear" else _cubic)(us, rs, slope)
+
+
+def build_leg_curve(shape: Shape, steps: tuple[Step, ...], joint: Joint) -> Curve:
+    """The curve of `shape` for a leg whose cycle is `steps` (`Gait.steps`), over the leg's
+    local phase u = φ − (first step's start) mod 1; raises ShapeProblem.
+
+    One step (an offset/duty leg) is `build_curve` with its duty. With several stance
+    windows the shape plays once per step: its stance part stretched over the step's window,
+    its flight part over the flight to the next window (each step is `build_curve` with that
+    step's own duty, rescaled in time), and a rotary joint turns once per step."""
+    if len(steps) == 1:
+        return build_curve(shape, steps[0].stance, joint)
+    k = len(steps)
+    slope = TWO_PI * k if joint.kind == "rotary" else 0.0
+    one = TWO_PI if joint.kind == "rotary" else 0.0
+    origin = steps[0].start
+    starts, widths, rows = [], [], []
+    joins: list[tuple[float, float]] = []  # each step's angle at its touchdown and at its end
+    for n, st in enumerate(steps):
+        c = build_curve(shape, st.duty, joint)
+        a0 = float((st.start - origin) % 1)
+        big_l = float(st.length)
+        u_starts, u_widths, coef = _from_zero(c)
+        ends = c.evaluate(np.array([0.0, np.nextafter(1.0, 0.0)]))[0]
+        joins.append((float(ends[0]) + one * n, float(ends[1]) + one * n))
+        for u0, h, (a, b, cc, d) in zip(u_starts, u_widths, coef, strict=True):
+            # θ = r_c(u0 + t) + one·(u0 + t) + one·n over step-local t = t′ / L; as a piece
+            # of the leg's curve: r(u′) = θ − slope·u′ at u′ = a0 + L·u0 + t′
+            at = a0 + big_l * float(u0)
+            starts.append(at)
+            widths.append(big_l * float(h))
+            rows.append((a + one * float(u0) + one * n - slope * at,
+                         (b + one) / big_l - slope, cc / big_l ** 2, d / big_l ** 3))
+    for n in range(k):
+        end, nxt = joins[n][1], joins[(n + 1) % k][0] + (slope if n == k - 1 else 0.0)
+        if abs(end - nxt) > CLOSE_TOL * 1e3 + 1e-9 * abs(end):
+            raise ShapeProblem(codes.BAD_KEYFRAMES, f"the shape does not join between stance windows: it ends one "
+                               f"step at {end:.6g} rad and starts the next at {nxt:.6g} rad (the windows have "
+                               "different duties, and the angle at touchdown depends on the duty)",
+                               "give a `stance 0` keyframe, so that every step starts at the same angle")
+    order = np.argsort(starts, kind="stable")
+    st_arr = np.array(starts)[order]
+    # widths up to the next knot (the last wraps), so float rounding cannot open gaps
+    w_arr = np.diff(np.append(st_arr, st_arr[0] + 1.0))
+    return Curve(st_arr, w_arr, np.array(rows)[order], slope)
+
+
+def _from_zero(c: Curve) -> tuple[list[float], list[float], list[tuple[float, float, float, float]]]:
+    """The curve's segments with the first starting at u = 0: a last segment that wraps
+    past u = 1 is split, its wrapped part moved to the front (r is periodic)."""
+    starts, widths = [float(x) for x in c.starts], [float(x) for x in c.widths]
+    coef = [tuple(float(v) for v in row) for row in c.coef]
+    if starts[0] <= 0.0:
+        return starts, widths, coef  # type: ignore[return-value]
+    a, b, cc, d = coef[-1]
+    t0 = 1.0 - starts[-1]  # the wrapped part starts this far into the last segment
+    shifted = (a + b * t0 + cc * t0 ** 2 + d * t0 ** 3, b + 2 * cc * t0 + 3 * d * t0 ** 2, cc + 3 * d * t0, d)
+    widths[-1] = t0
+    return [0.0] + starts, [starts[0]] + widths, [shifted] + coef  # type: ignore[return-value]

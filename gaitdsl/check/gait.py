@@ -1,5 +1,6 @@
 """Gaits: a `gait` block → a model `Gait`: period, per-leg offset/duty/stride vectors with
-`leg ID …` overrides, a shape for every joint of every leg, and the rule."""
+`leg ID …` overrides, stance windows (`leg ID stance A -> B, …`, G340–G344), a shape for
+every joint of every leg, and the rule."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from typing import cast
 from .. import ast, codes
 from .. import rules as R
 from ..errors import Collector, Span
-from ..model import Gait, Robot, Shape
+from ..model import Gait, Robot, Shape, Window
 from .context import Context
 from .names import did_you_mean, robot_ref
 from .rules import override
@@ -49,6 +50,9 @@ class _Parts:
     per_leg: dict[str, dict[int, object]] = field(default_factory=lambda: {k: {} for k in VECTORS})
     shapes: dict[str, Shape | None] = field(default_factory=dict)  # joint -> shape for all legs
     leg_shapes: dict[tuple[int, str], Shape | None] = field(default_factory=dict)  # (leg, joint) -> shape
+    vector_values: dict[str, ast.Values] = field(default_factory=dict)  # all-legs line as written
+    windows: dict[int, tuple[Window, ...]] = field(default_factory=dict)  # leg -> its checked windows
+    windowed: set[int] = field(default_factory=set)  # legs with a `stance` line (even one that did not check)
     ids: list[str] = field(init=False)
     joint_names: list[str] = field(init=False)
 
@@ -78,6 +82,7 @@ def gait(ctx: Context, d: ast.GaitDecl) -> Gait | None:
     if parts.period is None and not parts.set_anywhere("period"):
         col.add(codes.MISSING_SETTING,
                 f"gait {d.name.text!r} has no period", d.name.span, "add `period 0.5 s` or `frequency 2 Hz`")
+    _mixed(col, parts)
     final = {k: _final_vector(col, d.name, parts, k) for k in VECTORS}
     shape_table = _shape_table(col, d.name, parts, final["duty"])
     if final["duty"] is not None:
@@ -93,7 +98,8 @@ def gait(ctx: Context, d: ast.GaitDecl) -> Gait | None:
                 period=parts.period, offsets=tuple(o % 1 for o in offsets), duties=tuple(duties),
                 strides=tuple(final["stride"]) if final["stride"] else None,
                 shapes=tuple(tuple(cast("list[Shape]", r)) for r in shape_table), rule=rule, rule_span=rule_span,
-                dynamic=isinstance(rule, R.Always))
+                dynamic=isinstance(rule, R.Always),
+                windows=tuple(parts.windows.get(i) for i in range(len(parts.ids))) if parts.windows else ())
 
 
 def _setting(ctx: Context, parts: _Parts, s: ast.GaitSetting, key: str) -> None:
@@ -116,6 +122,12 @@ def _setting(ctx: Context, parts: _Parts, s: ast.GaitSetting, key: str) -> None:
             _vector(col, parts, s.key, cast(ast.Values, s.value), leg_index)
         case "shape":
             _shape(ctx, parts, cast(ast.Name, s.joint), cast(ast.ShapeExpr, s.value), leg_index, key)
+        case "stance":
+            assert leg_index is not None  # (the grammar has `stance` windows only after `leg ID`)
+            parts.windowed.add(leg_index)
+            ws = _windows(col, cast(ast.Windows, s.value))
+            if ws is not None:
+                parts.windows[leg_index] = ws
 
 
 def _duplicate(col: Collector, parts: _Parts, s: ast.GaitSetting) -> bool:
@@ -168,6 +180,89 @@ def _vector(col: Collector, parts: _Parts, key: str, value: ast.Values, leg_inde
                 value.span, f"give one value for all legs or one per leg ({', '.join(parts.ids)})")
     else:
         parts.vectors[key] = vals * n if len(vals) == 1 else vals
+        parts.vector_values[key] = value
+
+
+def _window_text(w: ast.Window) -> str:
+    return f"{w.start.text} -> {w.end.text}"
+
+
+def _windows(col: Collector, value: ast.Windows) -> tuple[Window, ...] | None:
+    """A `leg ID stance A -> B, …` line's windows, sorted by start; None after an error.
+
+    A -> B is [A, B) when A < B, and wraps past the end of the cycle, [A, 1) ∪ [0, B),
+    when B < A. Windows must be disjoint and must not touch (G340–G343)."""
+    ok = True
+    read: list[tuple[ast.Window, Window]] = []
+    for w in value.windows:
+        a, b = w.start.value, w.end.value
+        if not 0 <= a < 1:
+            col.add(codes.WINDOW_OUT_OF_RANGE, f"stance window {_window_text(w)} starts at phase {w.start.text}, "
+                    "outside [0, 1)", w.start.span,
+                    "phases are fractions of the cycle: 0 ≤ A < 1" + (f"; {a % 1} is the same phase"
+                                                                       if a % 1 != a else ""))
+            ok = False
+        elif not 0 <= b <= 1:
+            col.add(codes.WINDOW_OUT_OF_RANGE, f"stance window {_window_text(w)} ends at phase {w.end.text}, "
+                    "outside [0, 1]", w.end.span,
+                    f"a window that runs past the end of the cycle wraps: write `{w.start.text} -> {b % 1}`"
+                    if b > 1 and b - a < 1 else "phases are fractions of the cycle: 0 ≤ B ≤ 1")
+            ok = False
+        elif a == b:
+            col.add(codes.EMPTY_WINDOW, f"stance window {_window_text(w)} is empty", w.span,
+                    "remove it, or give it a length; a leg that never lifts is `stance 0 -> 1`")
+            ok = False
+        else:
+            read.append((w, Window(a, b - a if a < b else b - a + 1)))
+    if not ok:
+        return None
+    for n, (w2, x2) in enumerate(read):
+        for w1, x1 in read[:n]:
+            if _overlap(x1, x2):
+                col.add(codes.WINDOWS_OVERLAP, f"stance windows {_window_text(w1)} and {_window_text(w2)} overlap",
+                        w2.span, "a leg's windows must be disjoint: shorten one, or merge them into one window")
+                ok = False
+            elif (x1.start + x1.length) % 1 == x2.start or (x2.start + x2.length) % 1 == x1.start:
+                first, second = (w1, w2) if (x1.start + x1.length) % 1 == x2.start else (w2, w1)
+                merged = f"{first.start.text} -> {second.end.text}"
+                col.add(codes.WINDOWS_TOUCH, f"stance windows {_window_text(first)} and {_window_text(second)} "
+                        f"touch at phase {second.start.text}: they are one stance", w2.span,
+                        f"merge them into one window `{merged}`, or leave a flight between them")
+                ok = False
+    if not ok:
+        return None
+    return tuple(sorted((x for _, x in read), key=lambda x: x.start))
+
+
+def _overlap(x: Window, y: Window) -> bool:
+    """Whether two windows share phases (more than a touching point)."""
+    from ..stance import leg_stance_pieces
+
+    return any(max(a, c) < min(b, d) for a, b in leg_stance_pieces(x.start, x.length)
+               for c, d in leg_stance_pieces(y.start, y.length))
+
+
+def _mixed(col: Collector, parts: _Parts) -> None:
+    """G344 where a leg with stance windows is also given an offset or a duty."""
+    for key in ("offset", "duty"):
+        for i in sorted(parts.windowed):
+            first = parts.seen.get(_Slot(key, parts.ids[i], None))
+            if first is not None:
+                col.add(codes.WINDOWS_WITH_OFFSET_DUTY, f"leg {parts.ids[i]} has stance windows and a {key}",
+                        first.span, f"remove `leg {parts.ids[i]} {key} …`: the windows give the leg's whole stance")
+        value = parts.vector_values.get(key)
+        if value is None or not parts.windowed:
+            continue
+        if len(value.nums) > 1:
+            for i in sorted(parts.windowed):
+                col.add(codes.WINDOWS_WITH_OFFSET_DUTY,
+                        f"leg {parts.ids[i]} has stance windows, so its {key} {value.nums[i].text} is not used",
+                        value.nums[i].span,
+                        f"give the legs without windows their {key} with `leg ID {key} X` lines, or one value for "
+                        "all of them")
+        elif len(parts.windowed) == len(parts.ids):
+            col.add(codes.WINDOWS_WITH_OFFSET_DUTY, f"every leg has stance windows, so `{key}` applies to no leg",
+                    value.span, f"remove the `{key}` line")
 
 
 def _duty_out_of_range(col: Collector, value: ast.Values, vals: list) -> bool:
@@ -198,6 +293,10 @@ def _final_vector(col: Collector, name: ast.Name, parts: _Parts, k: str) -> list
     for no leg at all) when a leg has no value."""
     base = parts.vectors[k]
     vals = [parts.per_leg[k].get(i, base[i] if base else None) for i in range(len(parts.ids))]
+    if k in ("offset", "duty"):  # a windowed leg's: its first window's start, its total stance
+        for i, ws in parts.windows.items():
+            vals[i] = ws[0].start if k == "offset" else sum((w.length for w in ws), Fraction(0))
+        vals = [Fraction(0) if v is None and i in parts.windowed else v for i, v in enumerate(vals)]
     missing = [parts.ids[i] for i, v in enumerate(vals) if v is None]
     if missing and k != "stride" and not parts.set_for_all_legs(k):
         col.add(codes.MISSING_SETTING, f"gait {name.text!r} sets no {k} for leg(s) {', '.join(missing)}", name.span,
