@@ -173,6 +173,22 @@ def _rule_site(gait: Gait):
     return gait.span
 
 
+def _speed_mismatch(gait: Gait, g: tuple[Fraction, ...] | None, ds: list[Diagnostic]) -> None:
+    """G330 when the legs (or, with windows, the windows) push at different ground speeds."""
+    robot = gait.robot
+    if g and gait.windowed:
+        _window_speed_mismatch(gait, ds)
+    elif g:
+        mean = sum(g, Fraction(0)) / len(g)
+        if mean != 0 and (max(g) - min(g)) / abs(mean) > SPEED_MISMATCH:
+            fast = robot.legs[g.index(max(g))].id
+            slow = robot.legs[g.index(min(g))].id
+            ds.append(diag(codes.GROUND_SPEED_MISMATCH, f"legs push at different ground speeds in gait {gait.name!r}: "
+                           f"leg {fast} at {float(max(g)):.4g} m/s, leg {slow} at {float(min(g)):.4g} m/s "
+                           f"({float((max(g) - min(g)) / abs(mean)) * 100:.3g} % apart); they will slip",
+                           gait.span, "make stride ∝ duty (γ = τ f / δ, paper eq. 9)"))
+
+
 def _window_speed_mismatch(gait: Gait, ds: list[Diagnostic]) -> None:
     """G330 over every stance window of every leg (`Gait.window_speeds`)."""
     speeds = gait.window_speeds()
@@ -215,18 +231,7 @@ def analyse(gait: Gait) -> GaitAnalysis:
                        f"the rule is `{stance.rule}`; change offsets or duties, or the rule"))
     if all(d == 0 for d in gait.duties):
         ds.append(diag(codes.NEVER_TOUCHES_GROUND, f"gait {gait.name!r} never puts a foot down", gait.span))
-    g = out.ground_speeds
-    if g and gait.windowed:
-        _window_speed_mismatch(gait, ds)
-    elif g:
-        mean = sum(g, Fraction(0)) / len(g)
-        if mean != 0 and (max(g) - min(g)) / abs(mean) > SPEED_MISMATCH:
-            fast = robot.legs[g.index(max(g))].id
-            slow = robot.legs[g.index(min(g))].id
-            ds.append(diag(codes.GROUND_SPEED_MISMATCH, f"legs push at different ground speeds in gait {gait.name!r}: "
-                           f"leg {fast} at {float(max(g)):.4g} m/s, leg {slow} at {float(min(g)):.4g} m/s "
-                           f"({float((max(g) - min(g)) / abs(mean)) * 100:.3g} % apart); they will slip",
-                           gait.span, "make stride ∝ duty (γ = τ f / δ, paper eq. 9)"))
+    _speed_mismatch(gait, out.ground_speeds, ds)
     curves: list[list[Curve]] = []
     failed = False
     joint_problems: dict[tuple, list[str]] = {}  # (code, joint, message, span, hint, notes) -> legs

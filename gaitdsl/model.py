@@ -122,6 +122,11 @@ class Gait:
         """Whether some leg has its stance given as windows (`leg ID stance …`)."""
         return any(w is not None for w in self.windows)
 
+    @property
+    def several_windows(self) -> bool:
+        """Whether some leg has more than one stance window (one window is an offset and a duty)."""
+        return any(w is not None and len(w) > 1 for w in self.windows)
+
     def leg_windows(self, leg: int) -> tuple[Window, ...]:
         """Leg `leg`'s stance windows; one (offset, duty) window for an offset/duty leg
         (its length may be 0 or 1 there)."""

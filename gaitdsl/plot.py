@@ -30,7 +30,7 @@ from typing import Sequence
 import numpy as np
 
 from .rules import AllOf, Compare, rule_text
-from .stance import Interval, leg_stance_pieces, merge_pieces, stance_in_time, sweep
+from .stance import Interval, merge_pieces, stance_in_time, sweep
 
 TWO_PI = 2 * math.pi
 DPI = 100
@@ -174,7 +174,8 @@ def gait_leg_path(a, leg: int, joint: int, samples: int = 1000) -> tuple[np.ndar
     g = a.gait
     curve = a.curves[leg][joint]
     rho = float(g.offsets[leg])
-    knots = [(rho + float(s)) % 1.0 for s in curve.starts] + [rho % 1.0, (rho + float(g.duties[leg])) % 1.0]
+    knots = [(rho + float(s)) % 1.0 for s in curve.starts] + [
+        x for w in g.leg_windows(leg) for x in (float(w.start) % 1.0, (float(w.start) + float(w.length)) % 1.0)]
     x = np.unique(np.concatenate([np.linspace(0.0, 1.0, samples + 1), np.array(knots)]))
     ut = x - rho
     k = np.floor(ut)
@@ -288,7 +289,7 @@ def draw_leg_panels(fig, gs, a) -> list:
             x, th = gait_leg_path(a, i, j)
             paths[i, j] = (x, th)
             m = np.zeros(len(x), dtype=bool)
-            for s, e in leg_stance_pieces(g.offsets[i], g.duties[i]):
+            for s, e in g.stance_pieces(i):
                 m |= (x >= float(s)) & (x < float(e))
             stance_angles.append(th[m])
         allst = np.concatenate(stance_angles)
@@ -300,7 +301,7 @@ def draw_leg_panels(fig, gs, a) -> list:
             ax = fig.add_subplot(gs[len(axes), 0], sharex=first)
             first = first or ax
             ax.set_label(f"leg:{robot.legs[i].id}:{joint.name}")
-            _shade(ax, leg_stance_pieces(g.offsets[i], g.duties[i]), STANCE_FACE, "stance")
+            _shade(ax, g.stance_pieces(i), STANCE_FACE, "stance")
             x, th = paths[i, j]
             _draw_angle(ax, x, th, None, joint, lows[j])
             ax.set_xlim(0, 1)
@@ -399,7 +400,7 @@ def gait_figure(a, parts: Sequence[str] = ("legs", "footfall", "stance")):
         row = rows
         share = axes[0] if axes else None
         last = None
-        spans = [leg_stance_pieces(o, d) for o, d in zip(g.offsets, g.duties, strict=True)]
+        spans = [g.stance_pieces(i) for i in range(len(robot.legs))]
         if "footfall" in parts:
             ax = fig.add_subplot(gs[row, :], sharex=share)
             share = share or ax

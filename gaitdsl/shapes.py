@@ -248,11 +248,11 @@ def _from_zero(c: Curve) -> tuple[list[float], list[float], list[tuple[float, fl
     """The curve's segments with the first starting at u = 0: a last segment that wraps
     past u = 1 is split, its wrapped part moved to the front (r is periodic)."""
     starts, widths = [float(x) for x in c.starts], [float(x) for x in c.widths]
-    coef = [tuple(float(v) for v in row) for row in c.coef]
+    coef = [(float(a), float(b), float(cc), float(d)) for a, b, cc, d in c.coef]
     if starts[0] <= 0.0:
-        return starts, widths, coef  # type: ignore[return-value]
+        return starts, widths, coef
     a, b, cc, d = coef[-1]
     t0 = 1.0 - starts[-1]  # the wrapped part starts this far into the last segment
     shifted = (a + b * t0 + cc * t0 ** 2 + d * t0 ** 3, b + 2 * cc * t0 + 3 * d * t0 ** 2, cc + 3 * d * t0, d)
     widths[-1] = t0
-    return [0.0] + starts, [starts[0]] + widths, [shifted] + coef  # type: ignore[return-value]
+    return [0.0] + starts, [starts[0]] + widths, [shifted] + coef

@@ -57,6 +57,15 @@ class DifferentRobots(NoTransition):
     """A and B are gaits of different robots (G408)."""
 
 
+class WindowedGait(NoTransition):
+    """A or B has a leg with several stance windows, which the search does not take yet (G345)."""
+
+    def __init__(self, gait: Gait):
+        super().__init__(f"gait {gait.name!r} has a leg with several stance windows, and transitions of such "
+                         "gaits are not supported yet")
+        self.gait = gait
+
+
 # a shift's best, as the search compares them: (ratio, -duration, shift, options, start)
 Best = tuple[int, int, int, list["LegOption"], int]
 

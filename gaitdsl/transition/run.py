@@ -23,6 +23,7 @@ from .problem import (
     GaitBreaksRule,
     LegCannotSwitch,
     NoTransition,
+    WindowedGait,
 )
 from .source import UnwritableNumber, generate, recheck
 
@@ -162,6 +163,11 @@ def one(res: Result, a_name: str, b_name: str, out_path: Path, name: str, settin
             f"the transition from {a_name!r} to {b_name!r} cannot be written exactly: {e}", aB.gait.span,
             "the gaits' numbers have too many large coprime denominators between them; "
             "round offsets, duties, periods or strides to shorter fractions")])
+    except WindowedGait as e:
+        return PairResult(diagnostics=[diag(
+            codes.WINDOWED_TRANSITION, f"no transition from {a_name!r} to {b_name!r}: {e.reason}", e.gait.span,
+            "the transition search takes gaits whose legs each have one stance window (offset and duty); "
+            "windowed gaits can be checked, reported, plotted and compiled")])
     except NoTransition as e:
         hint = no_transition_hint(e, aA, aB, speed_match=s.speed_match, max_cycles=s.max_cycles,
                                   allow_pause=s.allow_pause, order=s.order, rule_given=s.rule_given)
