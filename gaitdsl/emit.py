@@ -177,6 +177,17 @@ def emit_c(report: dict[str, Any], t: SampledTable) -> bytes:
         duties = ", ".join(_cf(x) for x in report["duty"])
         lines.append(f"static const float {p}_offset[{P}_LEGS] {P}_UNUSED = {{{offsets}}};")
         lines.append(f"static const float {p}_duty[{P}_LEGS] {P}_UNUSED = {{{duties}}};")
+        flat = _flat_windows(report)
+        if flat is not None:  # stance windows, one entry each: the leg it belongs to, touchdown, liftoff
+            legs, starts, ends = flat
+            lines.append("/* stance windows (leg index, start and end phase; end < start wraps past 1) */")
+            lines.append(f"#define {P}_WINDOWS {len(legs)}")
+            lines.append(f"static const uint8_t {p}_window_leg[{P}_WINDOWS] {P}_UNUSED = "
+                         f"{{{', '.join(str(i) for i in legs)}}};")
+            lines.append(f"static const float {p}_window_start[{P}_WINDOWS] {P}_UNUSED = "
+                         f"{{{', '.join(_cf(x) for x in starts)}}};")
+            lines.append(f"static const float {p}_window_end[{P}_WINDOWS] {P}_UNUSED = "
+                         f"{{{', '.join(_cf(x) for x in ends)}}};")
     else:
         lines.append(f"static const float {p}_time_s[{P}_SAMPLES] {P}_UNUSED = {{")
         for k0 in range(0, S, 8):
@@ -186,6 +197,27 @@ def emit_c(report: dict[str, Any], t: SampledTable) -> bytes:
                  f"{{{', '.join(_c_string(x) for x in t.legs)}}};")
     lines += ["", f"#endif /* GAITC_{P}_H */", ""]
     return "\n".join(lines).encode("utf-8")
+
+
+def _flat_windows(report: dict[str, Any]) -> tuple[list[int], list[float], list[float]] | None:
+    """A windowed gait's stance windows, every leg's (an offset/duty leg's one window too),
+    as flat (leg index, start, end) lists; None for a gait without windows."""
+    windows = report.get("stance_windows")
+    if windows is None:
+        return None
+    legs, starts, ends = [], [], []
+    for i, ws in enumerate(windows):
+        if ws is None:
+            o, d = report["offset"][i], report["duty"][i]
+            if d == 0:
+                continue
+            e = o + d
+            ws = [{"start": o, "end": e if e <= 1 else e - 1}]
+        for w in ws:
+            legs.append(i)
+            starts.append(w["start"])
+            ends.append(w["end"])
+    return legs, starts, ends
 
 
 # ----------------------------------------------------------------- ROS 2 yaml
@@ -213,6 +245,12 @@ def emit_yaml(report: dict[str, Any], t: SampledTable) -> bytes:
         lines.append(f"{ind}period_s: {_r(t.period_s)}")
         lines.append(f"{ind}offset: {_yaml_list(_r(x) for x in report['offset'])}")
         lines.append(f"{ind}duty: {_yaml_list(_r(x) for x in report['duty'])}")
+        flat = _flat_windows(report)
+        if flat is not None:  # flat arrays: ROS 2 parameters hold no nested lists
+            legs, starts, ends = flat
+            lines.append(f"{ind}window_leg: {_yaml_list(str(i) for i in legs)}")
+            lines.append(f"{ind}window_start: {_yaml_list(_r(x) for x in starts)}")
+            lines.append(f"{ind}window_end: {_yaml_list(_r(x) for x in ends)}")
     else:  # what a player needs to hand over
         lines += [f"{ind}from: {_yaml_str(report['from'])}", f"{ind}to: {_yaml_str(report['to'])}",
                   f"{ind}source_phase: {_r(report['source_phase'])}",
