@@ -199,13 +199,13 @@ def _windows(col: Collector, value: ast.Windows) -> tuple[Window, ...] | None:
         if not 0 <= a < 1:
             col.add(codes.WINDOW_OUT_OF_RANGE, f"stance window {_window_text(w)} starts at phase {w.start.text}, "
                     "outside [0, 1)", w.start.span,
-                    "phases are fractions of the cycle: 0 ≤ A < 1" + (f"; {a % 1} is the same phase"
+                    "phases are fractions of the cycle: 0 ≤ A < 1" + (f"; {float(a % 1):.6g} is the same phase"
                                                                        if a % 1 != a else ""))
             ok = False
         elif not 0 <= b <= 1:
             col.add(codes.WINDOW_OUT_OF_RANGE, f"stance window {_window_text(w)} ends at phase {w.end.text}, "
                     "outside [0, 1]", w.end.span,
-                    f"a window that runs past the end of the cycle wraps: write `{w.start.text} -> {b % 1}`"
+                    f"a window that runs past the end of the cycle wraps: write `{w.start.text} -> {float(b % 1):.6g}`"
                     if b > 1 and b - a < 1 else "phases are fractions of the cycle: 0 ≤ B ≤ 1")
             ok = False
         elif a == b:
