@@ -12,6 +12,7 @@ from .. import ast, codes
 from .. import rules as R
 from ..errors import Collector, Span
 from ..model import Gait, Robot, Shape, Window
+from ..stance import leg_stance_pieces
 from .context import Context
 from .names import did_you_mean, robot_ref
 from .rules import override
@@ -216,28 +217,45 @@ def _windows(col: Collector, value: ast.Windows) -> tuple[Window, ...] | None:
             read.append((w, Window(a, b - a if a < b else b - a + 1)))
     if not ok:
         return None
-    for n, (w2, x2) in enumerate(read):
-        for w1, x1 in read[:n]:
-            if _overlap(x1, x2):
-                col.add(codes.WINDOWS_OVERLAP, f"stance windows {_window_text(w1)} and {_window_text(w2)} overlap",
-                        w2.span, "a leg's windows must be disjoint: shorten one, or merge them into one window")
-                ok = False
-            elif (x1.start + x1.length) % 1 == x2.start or (x2.start + x2.length) % 1 == x1.start:
-                first, second = (w1, w2) if (x1.start + x1.length) % 1 == x2.start else (w2, w1)
-                merged = f"{first.start.text} -> {second.end.text}"
-                col.add(codes.WINDOWS_TOUCH, f"stance windows {_window_text(first)} and {_window_text(second)} "
-                        f"touch at phase {second.start.text}: they are one stance", w2.span,
-                        f"merge them into one window `{merged}`, or leave a flight between them")
-                ok = False
-    if not ok:
+    if not _apart(col, read):
         return None
     return tuple(sorted((x for _, x in read), key=lambda x: x.start))
 
 
+def _apart(col: Collector, read: list[tuple[ast.Window, Window]]) -> bool:
+    """G342/G343 where a leg's windows overlap or touch; whether none do.
+
+    Sorted by start and unrolled over two cycles, each window must start after the
+    furthest end of those before it (that one is the window it would meet); O(k log k)."""
+    unrolled = sorted(((x.start + c, x.start + x.length + c, n) for n, (_, x) in enumerate(read) for c in (0, 1)))
+    seen: set[tuple[int, int]] = set()
+    reach: tuple[Fraction, int] | None = None  # (furthest end so far, its window)
+    for start, end, n in unrolled:
+        if reach is not None and reach[1] != n and reach[0] >= start:
+            seen.add((min(n, reach[1]), max(n, reach[1])))
+        if reach is None or end > reach[0]:
+            reach = (end, n)
+    for a, b in sorted(seen, key=lambda p: (p[1], p[0])):  # in the order the line reads
+        _check_pair(col, read, a, b)
+    return not seen
+
+
+def _check_pair(col: Collector, read: list[tuple[ast.Window, Window]], a: int, b: int) -> None:
+    """G342 or G343 for windows `a` < `b` (in the order written), which meet."""
+    (w1, x1), (w2, x2) = read[a], read[b]
+    if _overlap(x1, x2):
+        col.add(codes.WINDOWS_OVERLAP, f"stance windows {_window_text(w1)} and {_window_text(w2)} overlap",
+                w2.span, "a leg's windows must be disjoint: shorten one, or merge them into one window")
+        return
+    if (x1.start + x1.length) % 1 == x2.start or (x2.start + x2.length) % 1 == x1.start:
+        first, second = (w1, w2) if (x1.start + x1.length) % 1 == x2.start else (w2, w1)
+        col.add(codes.WINDOWS_TOUCH, f"stance windows {_window_text(first)} and {_window_text(second)} "
+                f"touch at phase {second.start.text}: they are one stance", w2.span,
+                f"merge them into one window `{first.start.text} -> {second.end.text}`, or leave a flight between them")
+
+
 def _overlap(x: Window, y: Window) -> bool:
     """Whether two windows share phases (more than a touching point)."""
-    from ..stance import leg_stance_pieces
-
     return any(max(a, c) < min(b, d) for a, b in leg_stance_pieces(x.start, x.length)
                for c, d in leg_stance_pieces(y.start, y.length))
 
