@@ -65,22 +65,21 @@ def _local_phase(k: np.ndarray, n: int, offset: Fraction, duty: Fraction):
 def _windowed_local_phase(k: np.ndarray, n: int, steps: tuple[Step, ...]):
     """`_local_phase` for a leg with several stance windows: u is the phase since the first
     window's touchdown (the leg curve's origin, `shapes.build_leg_curve`), stance is exact
-    (integer arithmetic on a common denominator), and float u is kept inside the step and
-    part the exact test decided."""
+    (integers on a common denominator), and float u is kept inside the step and part the
+    exact test decided."""
     origin = steps[0].start
     q = math.lcm(*(x.denominator for st in steps for x in (st.start, st.stance, st.length)))
-    kk = [int(x) for x in k]
-    p = origin * q  # an integer: q is a multiple of origin's denominator
-    assert p.denominator == 1
     nq = n * q
-    num = [(x * q - int(p) * n) % nq for x in kk]  # u = num / (n q), exactly
-    # each step's touchdown and liftoff on the same scale
+    p = int(origin * q)  # exact: q is a multiple of origin's denominator
+    kk = k.astype(object) if nq > 2 ** 53 else k.astype(np.int64)  # (below 2^53 num / nq rounds once)
+    num = (kk * q - p * n) % nq  # u = num / (n q), exactly
+    # each step's touchdown and liftoff on the same scale (integers)
     tds = [int((st.start - origin) % 1 * nq) for st in steps]
     lifts = [td + int(st.stance * nq) for td, st in zip(tds, steps, strict=True)]
-    which = np.searchsorted(np.array(tds, dtype=object), np.array(num, dtype=object), side="right") - 1
-    stance = np.array([x < lifts[j] for x, j in zip(num, which, strict=True)], dtype=bool)
-    wrapped = np.array([x * q < int(p) * n for x in kk], dtype=bool)
-    u = np.array([float(Fraction(x, nq)) for x in num])
+    which = np.searchsorted(np.array(tds, dtype=kk.dtype), num, side="right") - 1
+    stance = np.asarray(num < np.array(lifts, dtype=kk.dtype)[which], dtype=bool)
+    wrapped = np.asarray(kk * q < p * n, dtype=bool)
+    u = np.array([float(Fraction(int(x), nq)) for x in num]) if kk.dtype == object else num / nq
     lift_f = np.array([float(Fraction(x, nq)) for x in lifts])[which]
     td_f = np.array([float(Fraction(x, nq)) for x in tds])[which]
     u = np.where(stance & (u >= lift_f), np.nextafter(lift_f, 0.0), u)
