@@ -350,3 +350,12 @@ def test_one_window_per_leg_is_the_offset_duty_form(write):
     assert np.array_equal(ta.contact, tb.contact)
     assert np.allclose(ta.position, tb.position, atol=1e-12) and np.allclose(ta.velocity, tb.velocity)
     assert not ga.gait.several_windows
+
+
+def test_transition_all_names_the_windowed_gait_in_the_summary(tmp_path):
+    p = run_gaitc("transition", "--all", DATA, "-o", tmp_path)
+    summary = (tmp_path / "SUMMARY.md").read_text(encoding="utf-8")
+    rows = [line for line in summary.splitlines() if line.startswith("| crawl")]
+    assert len(rows) == 2 and all("several stance windows" in r and "not supported yet" in r for r in rows)
+    assert not list(tmp_path.glob("*.gait"))
+    assert p.returncode == 0, p.stderr  # (as for any pair without a transition in --all)
