@@ -189,8 +189,7 @@ class ShapeDecl(NamedTuple):
 SettingKey = Literal["period", "frequency", "stride", "offset", "duty", "shape", "stance"]
 
 
-@dataclass(frozen=True)
-class Window:
+class Window(NamedTuple):
     """One stance window `A -> B` of a `leg ID stance …` line (phases of the cycle)."""
 
     start: Num
@@ -198,8 +197,7 @@ class Window:
     span: Span
 
 
-@dataclass(frozen=True)
-class Windows:
+class Windows(NamedTuple):
     """A `leg ID stance A -> B, …` line's windows, as written."""
 
     windows: tuple[Window, ...]
