@@ -213,21 +213,21 @@ def build_leg_curve(shape: Shape, steps: tuple[Step, ...], joint: Joint) -> Curv
     slope = TWO_PI * k if joint.kind == "rotary" else 0.0
     one = TWO_PI if joint.kind == "rotary" else 0.0
     origin = steps[0].start
-    starts, widths, rows = [], [], []
+    starts: list[float] = []
+    rows: list[tuple[float, float, float, float]] = []
     joins: list[tuple[float, float]] = []  # each step's angle at its touchdown and at its end
     for n, st in enumerate(steps):
         c = build_curve(shape, st.duty, joint)
         a0 = float((st.start - origin) % 1)
         big_l = float(st.length)
-        u_starts, u_widths, coef = _from_zero(c)
+        u_starts, coef = _from_zero(c)
         ends = c.evaluate(np.array([0.0, np.nextafter(1.0, 0.0)]))[0]
         joins.append((float(ends[0]) + one * n, float(ends[1]) + one * n))
-        for u0, h, (a, b, cc, d) in zip(u_starts, u_widths, coef, strict=True):
+        for u0, (a, b, cc, d) in zip(u_starts, coef, strict=True):
             # θ = r_c(u0 + t) + one·(u0 + t) + one·n over step-local t = t′ / L; as a piece
             # of the leg's curve: r(u′) = θ − slope·u′ at u′ = a0 + L·u0 + t′
             at = a0 + big_l * float(u0)
             starts.append(at)
-            widths.append(big_l * float(h))
             rows.append((a + one * float(u0) + one * n - slope * at,
                          (b + one) / big_l - slope, cc / big_l ** 2, d / big_l ** 3))
     for n in range(k):
@@ -244,15 +244,14 @@ def build_leg_curve(shape: Shape, steps: tuple[Step, ...], joint: Joint) -> Curv
     return Curve(st_arr, w_arr, np.array(rows)[order], slope)
 
 
-def _from_zero(c: Curve) -> tuple[list[float], list[float], list[tuple[float, float, float, float]]]:
+def _from_zero(c: Curve) -> tuple[list[float], list[tuple[float, float, float, float]]]:
     """The curve's segments with the first starting at u = 0: a last segment that wraps
     past u = 1 is split, its wrapped part moved to the front (r is periodic)."""
-    starts, widths = [float(x) for x in c.starts], [float(x) for x in c.widths]
+    starts = [float(x) for x in c.starts]
     coef = [(float(a), float(b), float(cc), float(d)) for a, b, cc, d in c.coef]
     if starts[0] <= 0.0:
-        return starts, widths, coef
+        return starts, coef
     a, b, cc, d = coef[-1]
     t0 = 1.0 - starts[-1]  # the wrapped part starts this far into the last segment
     shifted = (a + b * t0 + cc * t0 ** 2 + d * t0 ** 3, b + 2 * cc * t0 + 3 * d * t0 ** 2, cc + 3 * d * t0, d)
-    widths[-1] = t0
-    return [0.0] + starts, [starts[0]] + widths, [shifted] + coef
+    return [0.0] + starts, [shifted] + coef

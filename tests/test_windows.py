@@ -359,3 +359,25 @@ def test_transition_all_names_the_windowed_gait_in_the_summary(tmp_path):
     assert len(rows) == 2 and all("several stance windows" in r and "not supported yet" in r for r in rows)
     assert not list(tmp_path.glob("*.gait"))
     assert p.returncode == 0, p.stderr  # (as for any pair without a transition in --all)
+
+
+@pytest.mark.parametrize("interp", ["linear", "cubic"])
+@pytest.mark.parametrize("joint", ["limited(-90 deg, 90 deg)", "rotary"])
+def test_equal_steps_play_the_single_window_gait_twice(write, interp, joint):
+    """Two windows a cycle, each with the same step, are the offset/duty gait at half the
+    period played twice: the same contacts, angles (up to whole turns) and velocities,
+    sample for sample, for shapes with and without a keyframe at touchdown."""
+    keys = ("stance 0.5: 10 deg  flight 0.5: 200 deg  flight 1: 360 deg" if joint == "rotary"
+            else "stance 0.5: 10 deg  flight 0.5: -10 deg  flight 0.75: 5 deg")  # (no keyframe at touchdown)
+    shape = f"keyframes {interp} {{ {keys} }}"
+    text = f"""robot r {{ leg 1  joint knee {joint}  valid when always }}
+gait two on r {{ period 2 s  leg 1 stance 0.1 -> 0.3, 0.6 -> 0.8  shape knee = {shape} }}
+gait one on r {{ period 1 s  offset 0.2  duty 0.4  shape knee = {shape} }}
+"""
+    res = gaitdsl.check([str(write("twice.gait", text))])
+    assert not res.errors, [d.message for d in res.errors]
+    two, one = res.gaits["two"].table(200), res.gaits["one"].table(100)
+    assert np.array_equal(two.contact, np.tile(one.contact, (2, 1)))
+    pos_one = np.concatenate([one.position, one.position + (2 * math.pi if joint == "rotary" else 0.0)])
+    assert np.allclose(two.position, pos_one, atol=1e-9)
+    assert np.allclose(two.velocity, np.tile(one.velocity, (2, 1, 1)), atol=1e-9)  # each step lasts 1 s in both
