@@ -23,14 +23,15 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from functools import lru_cache
+from pathlib import Path
 from typing import Iterator, NamedTuple
 
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedInput
 
-from .errors import Diagnostic, GaitError
+from .errors import Collector, Diagnostic, GaitError, UsageError
 
-__all__ = ["FormatResult", "format_source"]
+__all__ = ["FileFormat", "FormatResult", "format_files", "format_source"]
 
 INDENT = "    "
 KEY_GAP = "   "  # between items sharing a line (keyframes): `stance 0: -30 deg   stance 1: 30 deg`
@@ -73,6 +74,38 @@ def format_source(text: str, *, source: str = "<text>") -> FormatResult:
             return FormatResult(None, list(e.diagnostics))
         raise  # pragma: no cover - the two parsers share one grammar
     return FormatResult(format_tree(tree, text))
+
+
+@dataclass
+class FileFormat:
+    """One file of `format_files`: its text as read (None if unreadable) and its formatting."""
+
+    path: Path
+    display: str
+    before: str | None
+    result: FormatResult
+
+    @property
+    def changed(self) -> bool:
+        return self.result.text is not None and self.result.text != self.before
+
+
+def format_files(paths: list[str]) -> list[FileFormat]:
+    """Format the named files and every `.gait` file under the named folders (nothing is
+    written). Raises UsageError for a path that does not exist or names a bundled library."""
+    from .loader import _read, expand_paths
+
+    for p in paths:
+        if p.startswith("@"):
+            raise UsageError(f"{p}: bundled libraries are not formatted in place (they ship formatted); "
+                             "to format a copy, give its path, e.g. `gaitc fmt my_gaits/`")
+    out = []
+    for path, display in expand_paths(paths):
+        col = Collector()
+        text = _read(path, display, None, col)
+        result = format_source(text, source=display) if text is not None else FormatResult(None, col.items)
+        out.append(FileFormat(path, display, text, result))
+    return out
 
 
 # ----------------------------------------------------------------- comments

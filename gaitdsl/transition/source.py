@@ -132,7 +132,12 @@ def transition_source(found: Found, name: str, imports: list[str]) -> str:
     if found.rule is not None:
         lines.append(f"    valid when {rule_text(found.rule, number=exact_text)}")
     lines.append("}")
-    return "\n".join(lines) + "\n"
+    from ..fmt import format_source
+
+    # written in the canonical layout, so `gaitc fmt --check` agrees with a regenerated file
+    text = "\n".join(lines) + "\n"
+    formatted = format_source(text).text
+    return formatted if formatted is not None else text  # (one that does not parse is re-checked and refused)
 
 
 def parse_order(spec: str | None, robot: Robot) -> list[list[int]] | None:
