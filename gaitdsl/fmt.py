@@ -129,8 +129,22 @@ class _Source:
     comment_pos: list[int]
 
 
+def _tokens(node: Tree | Token) -> list[Token]:
+    """Every token under a node, in order; iterative (lark's `scan_values` recurses, and a
+    long `and` chain is as deep as it is long)."""
+    out: list[Token] = []
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, Token):
+            out.append(n)
+        else:
+            stack.extend(reversed(n.children))
+    return out
+
+
 def _read_source(tree: Tree, text: str) -> _Source:
-    tokens = sorted((t for t in tree.scan_values(lambda v: isinstance(v, Token))), key=lambda t: t.start_pos or 0)
+    tokens = _tokens(tree)
     src = _Source(tokens, {t.start_pos or 0: i for i, t in enumerate(tokens)}, {}, {}, {}, [])
     prev_end, prev_line = 0, 0  # the end of the previous token or comment, and its (last) line
     for i in range(len(tokens) + 1):
@@ -206,7 +220,8 @@ class _Line:
 
     def make_words(self) -> None:
         words: list[_Word] = []
-        text, kind, gap, number_at = "", [], "", -1
+        text, gap, number_at = "", "", -1
+        kind: list[str] = []
         for piece, sep in zip(self.pieces, self.gaps, strict=True):
             if sep in ("", "\0") and kind:
                 text += "" if sep == "" else " "
@@ -271,8 +286,9 @@ def _events(node: Tree | Token) -> Iterator[_Piece | _Mark]:
             kids = child.children
             i = next(n for n, k in enumerate(kids) if isinstance(k, Token) and k == "{")
             j = max(n for n, k in enumerate(kids) if isinstance(k, Token) and k == "}")
-            stack.append(iter([*kids[:i], _Mark("open", child, kids[i]), _Mark("items", child, items=tuple(kids[i + 1:j])),
-                               _Mark("close", child, kids[j]), *kids[j + 1:]]))
+            marks = [_Mark("open", child, kids[i]), _Mark("items", child, items=tuple(kids[i + 1:j])),
+                     _Mark("close", child, kids[j])]
+            stack.append(iter([*kids[:i], *marks, *kids[j + 1:]]))
         else:
             stack.append(iter(child.children))
 
@@ -325,14 +341,13 @@ class _Layout:
             if isinstance(ev, _Piece):
                 self.cur.add(ev, gap)
                 gap = None
-            else:  # a block in a one-line block is itself on that line
-                assert ev.token is not None or ev.what == "items"
-                if ev.what == "items":
-                    for n, sub in enumerate(ev.items):
-                        self._inline_item(sub, first=n == 0)
-                else:
-                    self.cur.add(_Piece(str(ev.token), str(ev.token), (ev.token.start_pos or 0,)), gap)
-                    gap = None
+            elif ev.what == "items":  # a block in a one-line block is itself on that line
+                for n, sub in enumerate(ev.items):
+                    self._inline_item(sub, first=n == 0)
+            else:
+                assert ev.token is not None
+                self.cur.add(_Piece(str(ev.token), str(ev.token), (ev.token.start_pos or 0,)), gap)
+                gap = None
 
     def _block_items(self, items, depth: int, grouped: bool) -> None:
         """A block's items, one per line; when `grouped` (keyframes) items that shared a
@@ -350,7 +365,7 @@ class _Layout:
             last_line = end
 
     def _extent(self, node) -> tuple[int, int]:
-        toks = [t for t in (node.scan_values(lambda v: isinstance(v, Token)) if isinstance(node, Tree) else [node])]
+        toks = _tokens(node)
         return min(t.line or 0 for t in toks), max(t.end_line or 0 for t in toks)
 
     def _one_line(self, block: Tree) -> bool:

@@ -14,7 +14,9 @@ from __future__ import annotations
 import os
 import sys
 
-from . import check, compile, plot, report, simulate, transition, fmt  # noqa: F401,I001  (each registers its command, in this order)
+# isort: off
+from . import check, compile, plot, report, simulate, transition, fmt  # noqa: F401  (each registers its command, in this order)
+# isort: on
 from .common import Fmt, OutFmt, app, check_app, check_out_folder
 
 __all__ = ["Fmt", "OutFmt", "app", "check_app", "check_out_folder", "main"]
