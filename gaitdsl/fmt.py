@@ -20,6 +20,7 @@ Comments are ignored by the grammar, so they are read from the text between toke
 
 from __future__ import annotations
 
+import bisect
 import re
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -149,9 +150,8 @@ def _read_source(tree: Tree, text: str) -> _Source:
     prev_end, prev_line = 0, 0  # the end of the previous token or comment, and its (last) line
     for i in range(len(tokens) + 1):
         start = tokens[i].start_pos or 0 if i < len(tokens) else len(text)
-        gap_start = prev_end
-        for m in _COMMENT.finditer(text, gap_start, start):
-            line = text.count("\n", 0, m.start()) + 1
+        for m in _COMMENT.finditer(text, prev_end, start):
+            line = max(prev_line, 1) + text.count("\n", prev_end, m.start())
             c = _Comment(m.group(0).rstrip(), m.start(), prev_line > 0 and line - prev_line >= 2)
             src.comment_pos.append(m.start())
             if i > 0 and "\n" not in text[prev_end:m.start()] and prev_line == line:
@@ -374,8 +374,9 @@ class _Layout:
         closed = [t for t in toks if t == "}"][-1]
         if opened.line != closed.line:
             return False
-        lo, hi = opened.start_pos or 0, closed.end_pos or 0
-        return not any(lo < p < hi for p in self.src.comment_pos)
+        # no comment inside it (the comments' offsets are in order)
+        return bisect.bisect_right(self.src.comment_pos, opened.start_pos or 0) \
+            == bisect.bisect_left(self.src.comment_pos, closed.end_pos or 0)
 
 
 def format_tree(tree: Tree, text: str) -> str:
