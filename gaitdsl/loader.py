@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 from . import ast, codes
 from .errors import Collector, GaitError, Span, UsageError  # noqa: F401  (UsageError: also imported from here)
@@ -90,8 +92,9 @@ def _display_bundled(path: Path) -> str | None:
     return "@" + rel.as_posix()
 
 
-def expand_paths(paths: list[str]) -> list[tuple[Path, str]]:
-    """Command-line PATHs → (file, display) pairs; raises UsageError for a bad path."""
+def expand_paths(paths: list[str], unsaved: Mapping[str, str] | None = None) -> list[tuple[Path, str]]:
+    """Command-line PATHs → (file, display) pairs; raises UsageError for a bad path. A path
+    whose resolved form is a key of `unsaved` is a file even if it is not on disk yet."""
     out: list[tuple[Path, str]] = []
     for p in paths:
         if p.startswith("@"):
@@ -102,7 +105,7 @@ def expand_paths(paths: list[str]) -> list[tuple[Path, str]]:
             base_display = p.rstrip("/")
         else:
             real = Path(p)
-            if not real.exists():
+            if not real.exists() and not (unsaved and str(real.resolve()) in unsaved):
                 raise UsageError(f"no such file or folder: {p}")
             base_display = p
         if real.is_dir():
@@ -117,12 +120,24 @@ def expand_paths(paths: list[str]) -> list[tuple[Path, str]]:
     return out
 
 
-def load(paths: list[str]) -> Program:
+class _Reading(NamedTuple):
+    """How files are read: texts not saved yet (an editor's buffers), and the parse function."""
+
+    unsaved: Mapping[str, str]
+    parse: Callable[[str, str], ast.Module]
+
+
+def load(paths: list[str], *, unsaved: Mapping[str, str] | None = None,
+         parse: Callable[[str, str], ast.Module] = parse_text) -> Program:
     """Read and parse the named files and all they import. Never raises for source errors:
-    they are collected in `program.diagnostics`."""
+    they are collected in `program.diagnostics`.
+
+    For the language server: `unsaved` maps resolved paths to texts read instead of the
+    disk (an editor's buffers), and `parse(text, display)` may be a memoised `parse_text`."""
     prog = Program()
-    for path, display in expand_paths(paths):
-        key = _load_file(prog, path, display, [], None)
+    reading = _Reading(unsaved or {}, parse)
+    for path, display in expand_paths(paths, reading.unsaved):
+        key = _load_file(prog, path, display, [], None, reading)
         if key is not None and key not in prog.roots:
             prog.roots.append(key)
     return prog
@@ -163,7 +178,8 @@ def _read(path: Path, display: str, where: Span | None, col: Collector) -> str |
         return None
 
 
-def _load_file(prog: Program, path: Path, display: str, stack: list[str], where: Span | None) -> str | None:
+def _load_file(prog: Program, path: Path, display: str, stack: list[str], where: Span | None,
+               reading: _Reading) -> str | None:
     try:
         key = str(path.resolve())
     except (OSError, RuntimeError, ValueError) as e:  # a name too long, a symlink loop, a NUL byte
@@ -176,14 +192,21 @@ def _load_file(prog: Program, path: Path, display: str, stack: list[str], where:
         prog.diagnostics.add(codes.IMPORTS_TOO_DEEP, f"imports nested deeper than {MAX_IMPORT_DEPTH} files", where,
                              "import the files you need directly instead of through a long chain")
         return None
-    text = _read(path, display, where, prog.diagnostics)
+    text = reading.unsaved.get(key)
+    if text is not None and len(text.encode("utf-8", "surrogatepass")) > MAX_FILE_BYTES:
+        prog.diagnostics.add(codes.FILE_TOO_LARGE, f"{display} is {len(text.encode('utf-8', 'surrogatepass'))} "
+                             f"bytes; the limit is {MAX_FILE_BYTES}", where or Span(display, 1, 1, 1, 1),
+                             "split the file; gait files are small")
+        return None
+    if text is None:
+        text = _read(path, display, where, prog.diagnostics)
     if text is None:
         return None
     text = text.removeprefix("\ufeff")
     lf = LoadedFile(key, display, text, None)
     prog.files[key] = lf
     try:
-        lf.module = parse_text(text, display)
+        lf.module = reading.parse(text, display)
     except GaitError as e:
         prog.diagnostics.extend(e.diagnostics)
         return key
@@ -195,7 +218,7 @@ def _load_file(prog: Program, path: Path, display: str, stack: list[str], where:
             continue
         try:
             tkey = str(target.resolve())
-            exists = target.exists()
+            exists = target.exists() or tkey in reading.unsaved
         except (OSError, RuntimeError, ValueError) as e:  # a name too long, a symlink loop, a NUL byte
             prog.diagnostics.add(codes.IMPORT_NOT_FOUND, f"imported file not found: {imp.path[:200]}", imp.span,
                                  f"the path cannot be used: {getattr(e, 'strerror', None) or e}")
@@ -210,7 +233,7 @@ def _load_file(prog: Program, path: Path, display: str, stack: list[str], where:
             prog.diagnostics.add(codes.IMPORT_NOT_FOUND, f"imported file not found: {imp.path}", imp.span,
                                  _not_found_hint(imp.path, target, tdisplay))
             continue
-        dep = _load_file(prog, target, tdisplay, stack + [key], imp.span)
+        dep = _load_file(prog, target, tdisplay, stack + [key], imp.span, reading)
         if dep is not None and dep not in lf.imports:
             lf.imports.append(dep)
     return key
@@ -296,6 +319,16 @@ def _not_found_hint(spec: str, target: Path, tdisplay: str) -> str:
     except (OSError, ValueError):
         pass
     return f"looked for {tdisplay} (import paths are relative to the importing file)"
+
+
+def resolve_import(spec: str, importer: Path, importer_display: str) -> tuple[Path | None, str]:
+    """The file an `import` line names and how it is shown: None for an unknown library."""
+    return _resolve_import(spec, importer, importer_display)
+
+
+def library_files(lib: str) -> list[str]:
+    """`@lib/…` paths of a bundled library's `.gait` files (its own `@lib/lib.gait` first)."""
+    return _library_files(lib)
 
 
 def _resolve_import(spec: str, importer: Path, importer_display: str) -> tuple[Path | None, str]:
