@@ -14,7 +14,10 @@ from __future__ import annotations
 import os
 import sys
 
-from . import check, compile, plot, report, simulate, transition, lsp  # noqa: F401,I001  (each registers its command, in this order)
+from . import check, compile, plot, report, simulate, transition  # noqa: F401,I001  (each registers its command, in this order)
+
+# isort: split
+from . import lsp  # noqa: F401  (the editors' command, after the others)
 from .common import Fmt, OutFmt, app, check_app, check_out_folder
 
 __all__ = ["Fmt", "OutFmt", "app", "check_app", "check_out_folder", "main"]

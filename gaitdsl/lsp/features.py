@@ -399,7 +399,7 @@ def formatting(text: str, source: str) -> str | None:
     """The document as `gaitc fmt` writes it, or None when that changes nothing (or the text
     has errors, or the formatter is not installed)."""
     try:
-        from ..fmt import format_source  # type: ignore[import-not-found,unused-ignore]
+        from ..fmt import format_source  # type: ignore[import-not-found,import-untyped,unused-ignore]
     except ImportError:  # the formatter is another module's work: until it exists, no edits
         return None
     out = format_source(text, source=source).text

@@ -142,7 +142,8 @@ def make_server() -> GaitServer:  # noqa: C901  (one handler per LSP method)
         out = []
         for loc in F.definition(checked, *at(ls, uri, params.position)):
             lines = files[loc.path].text.splitlines(keepends=True) if loc.path in files else []
-            out.append(T.Location(uri=Path(loc.path).as_uri(), range=client_range(doc.position_codec, lines, loc.range)))
+            out.append(T.Location(uri=Path(loc.path).as_uri(),
+                                  range=client_range(doc.position_codec, lines, loc.range)))
         return out
 
     @server.feature(T.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
