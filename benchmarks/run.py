@@ -16,6 +16,8 @@ Rows (see benchmarks/README.md for what each measures and why the baseline is fa
                a plain 12-shift grid search (objective must be at least as good) target ≥ 100×
   scaling      search time vs legs (6, 8, 12, 24) and max_cycles (1..4)     (reported only)
   player       µs per `gaitdsl.runtime.Player.step` at 1 kHz against reading one numpy table row
+  lsp          `gaitc lsp`: a change to a 300-line file until its diagnostics are published, against
+               the whole in-process check of the same file                   target ≤ 100 ms
 
 Timing targets are never asserted by the tests (machines are noisy); `met` in the JSON says
 whether this run met them.
@@ -502,6 +504,130 @@ def _make_player(runtime, res, tmp: Path):
     return runtime.Player(lib, "walk")
 
 
+# ----------------------------------------------------------------------------- 6. language server
+
+def lsp_bench_text(lines: int = 300) -> str:
+    """A generated `.gait` file of exactly `lines` lines: a 6-leg robot, a bundled import and
+    gaits with per-leg overrides and rules, the last one padded with comments."""
+    out = ['import "@rhex/tripod.gait"', "",
+           "robot hexa {"] + [f'    leg {i} "leg {i}" at ({(i - 1) % 3 * 0.2 - 0.2:.1f}, {0.1 if i <= 3 else -0.1}) m'
+                              for i in range(1, 7)] + [
+           "    joint hip rotary", "    group left = 1 2 3", "    group right = 4 5 6",
+           "    valid when stance >= 3 and stance(left) >= 1 and stance(right) >= 1", "}", ""]
+    k = 0
+    while len(out) + 11 <= lines:
+        out += [f"gait g{k} on hexa {{", f"    period 0.{5 + k % 4} s", f"    duty 0.6{k % 10}",
+                "    offset 0 0.5 0 0.5 0 0.5", "    shape hip = buehler(sweep 0.6 rad, center -0.15 rad)",
+                "    stride 0.102 m", f"    leg 1 duty 0.7{k % 10}", "    leg 4 offset 0.5",
+                "    valid when stance >= 2", "}", ""]
+        k += 1
+    out += [f"# padding {i}" for i in range(lines - len(out))]
+    return "\n".join(out) + "\n"
+
+
+class _LspPipe:
+    """A minimal LSP client over a server's stdin and stdout (JSON-RPC with Content-Length)."""
+
+    def __init__(self, cmd: list[str], env: dict):
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                     env=env, cwd=ROOT)
+        self.next_id = 0
+
+    def send(self, method: str, params, request: bool = False) -> int | None:
+        msg: dict = {"jsonrpc": "2.0", "method": method, "params": params}
+        if request:
+            self.next_id += 1
+            msg["id"] = self.next_id
+        body = json.dumps(msg).encode()
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(b"Content-Length: %d\r\n\r\n" % len(body) + body)
+        self.proc.stdin.flush()
+        return msg.get("id")
+
+    def read(self) -> dict:
+        assert self.proc.stdout is not None
+        length = None
+        while True:
+            line = self.proc.stdout.readline()
+            if not line:
+                raise RuntimeError("the language server closed its output")
+            if line in (b"\r\n", b"\n"):
+                break
+            if line.lower().startswith(b"content-length:"):
+                length = int(line.split(b":")[1])
+        assert length is not None
+        return json.loads(self.proc.stdout.read(length))
+
+    def wait(self, pred) -> dict:
+        while True:
+            m = self.read()
+            if pred(m):
+                return m
+
+    def close(self) -> None:
+        rid = self.send("shutdown", None, request=True)
+        self.wait(lambda m: m.get("id") == rid)
+        self.send("exit", None)
+        self.proc.wait(timeout=10)
+
+
+def bench_lsp(quick: bool, tmp: Path) -> dict:
+    what = "change -> publishDiagnostics, 300-line file, `gaitc lsp` (median)"
+    try:
+        import pygls  # noqa: F401  (only whether the [lsp] extra is there)
+    except ImportError:
+        return row("lsp", what, None, "ms", None, "ms", None, "<= 100 ms", None, skipped="skipped: no pygls ([lsp])")
+    changes = 8 if quick else 60
+    text = lsp_bench_text()
+    path = tmp / "lsp_bench.gait"
+    path.write_text(text)
+    uri = path.resolve().as_uri()
+    env = dict(os.environ)
+    env.pop("GAITC_DEBUG", None)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    client = _LspPipe([sys.executable, "-m", "gaitdsl.cli", "lsp"], env)
+    published = lambda v: lambda m: (m.get("method") == "textDocument/publishDiagnostics"  # noqa: E731
+                                     and m["params"]["uri"] == uri and m["params"].get("version") == v)
+    try:
+        rid = client.send("initialize", {"processId": os.getpid(), "rootUri": None, "capabilities": {}}, request=True)
+        client.wait(lambda m: m.get("id") == rid)
+        client.send("initialized", {})
+        client.send("textDocument/didOpen", {"textDocument": {"uri": uri, "languageId": "gait", "version": 1,
+                                                              "text": text}})
+        first = client.wait(published(1))
+        lines = text.split("\n")
+        duty_lines = [i for i, ln in enumerate(lines) if ln.startswith("    duty 0.6")]
+        times = []
+        for k in range(changes):  # retype one gait's duty each time: one gait's analysis changes
+            line = duty_lines[k % len(duty_lines)]
+            version = k + 2
+            new = f"0.{61 + k % 30}"
+            t0 = time.perf_counter()
+            client.send("textDocument/didChange", {
+                "textDocument": {"uri": uri, "version": version},
+                "contentChanges": [{"range": {"start": {"line": line, "character": 9},
+                                              "end": {"line": line, "character": 13}}, "text": new}]})
+            client.wait(published(version))
+            times.append(time.perf_counter() - t0)
+            lines[line] = lines[line][:9] + new + lines[line][13:]
+        client.close()
+    finally:
+        if client.proc.poll() is None:
+            client.proc.kill()
+    # the baseline: the whole check `gaitc check` does of the same (last) text, in this process
+    path.write_text("\n".join(lines))
+    base = []
+    for _ in range(max(3, changes // 4)):
+        t0 = time.perf_counter()
+        gaitdsl.check([str(path)])
+        base.append(time.perf_counter() - t0)
+    m, b = statistics.median(times) * 1e3, statistics.median(base) * 1e3
+    return row("lsp", what, m, "ms", b, "ms (gaitdsl.check of the file, in process)", m / b, "<= 100 ms", m <= 100,
+               changes=changes, lines=len(text.splitlines()), change_ms=[round(t * 1e3, 1) for t in times],
+               baseline_ms=[round(t * 1e3, 1) for t in base], max_ms=max(times) * 1e3,
+               diagnostics=len(first["params"]["diagnostics"]))
+
+
 # ----------------------------------------------------------------------------- main
 
 def fmt(x, unit=""):
@@ -572,9 +698,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="small sizes (a few seconds); for tests")
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "results.json"), help="where to write the results")
-    ap.add_argument("--only", action="append", help="run only these rows (cli, stance, table, transition, player)")
+    ap.add_argument("--only", action="append", help="run only these rows (cli, stance, table, transition, player, lsp)")
     args = ap.parse_args(argv)
-    only = set(args.only or ["cli", "stance", "table", "transition", "player"])
+    only = set(args.only or ["cli", "stance", "table", "transition", "player", "lsp"])
     rows = []
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as d:
@@ -584,7 +710,8 @@ def main(argv=None) -> int:
                 ("table", ["table"], lambda: [bench_table(args.quick, tmp)]),
                 ("transition", ["transition_library", "transition_vs_grid", "transition_scaling", "transition_24_legs"],
                  lambda: list(bench_transitions(args.quick, tmp))),
-                ("player", ["player"], lambda: [bench_player(args.quick, tmp)])]
+                ("player", ["player"], lambda: [bench_player(args.quick, tmp)]),
+                ("lsp", ["lsp"], lambda: [bench_lsp(args.quick, tmp)])]
         for key, names, fn in plan:
             if key not in only:
                 continue

@@ -4,7 +4,11 @@ A check of one document loads it and everything it imports (imports resolve as o
 command line, `@rhex`/`@rise` included), with the texts of all open documents read instead
 of the disk. Two memos keep a re-check after an edit to what the edit can affect:
 
-- parsed files, by (shown name, text): only a document whose text changed is parsed again;
+- parsed declarations, by (shown name, first line, text): a file is cut into its top-level
+  declarations and only those whose text (or first line) changed are parsed again. When
+  any part has an error, the whole file is parsed as the CLI parses it, so syntax errors
+  are the CLI's (the parts of a file that parses make exactly the module the whole does:
+  the grammar is a sequence of independent declarations, cut between lines);
 - analyses, by the checked model of the gait or transition (frozen, compared by value, spans
   included): only a declaration whose model changed, or that uses one that did, is analysed
   again. Name resolution and unit checks run on every check; they are cheap.
@@ -12,6 +16,7 @@ of the disk. Two memos keep a re-check after an edit to what the edit can affect
 
 from __future__ import annotations
 
+import re
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Mapping
 from dataclasses import dataclass
@@ -26,7 +31,7 @@ from ..errors import Diagnostic, GaitError
 from ..loader import load
 from ..parse import parse_text
 
-PARSE_MEMO = 256  # parsed file texts kept (an edited document adds one per edit)
+PARSE_MEMO = 4096  # parsed declarations and files kept (an edit adds one or two)
 ANALYSIS_MEMO = 4096  # analyses kept
 
 V = TypeVar("V")
@@ -53,6 +58,25 @@ class _Memo(Generic[V]):
         self.hits += 1
         self.items.move_to_end(key)
         return value
+
+
+_NOT_CODE = re.compile(r'"([^"\\\n]|\\.)*"|#[^\n]*')
+_DECL_START = re.compile(r"[ \t]*(import|robot|gait|shape|transition)(?![A-Za-z0-9_])")
+
+
+def declarations(text: str) -> list[tuple[int, str]]:
+    """The file cut before each line that starts a top-level declaration (outside braces):
+    (0-based first line, text) each; the texts joined are the file."""
+    lines = text.split("\n")
+    starts = [0]
+    depth = 0
+    for i, line in enumerate(lines):
+        if depth == 0 and i > 0 and _DECL_START.match(line):
+            starts.append(i)
+        code = _NOT_CODE.sub("", line)
+        depth = max(0, depth + code.count("{") - code.count("}"))
+    starts.append(len(lines))
+    return [(a, "\n".join(lines[a:b]) + ("\n" if b < len(lines) else "")) for a, b in zip(starts, starts[1:])]
 
 
 @dataclass
@@ -84,18 +108,31 @@ class Session:
         self.analysed: _Memo[Analysis] = _Memo(ANALYSIS_MEMO)
 
     def parse(self, text: str, display: str) -> ast.Module:
-        """`parse_text`, memoised by name and text (its syntax errors too)."""
-
-        def make() -> ast.Module | GaitError:
-            try:
-                return parse_text(text, display)
-            except GaitError as e:
-                return e
-
-        out = self.parsed.get((display, text), make)
+        """`parse_text`, declaration by declaration, memoised (its syntax errors too)."""
+        parts = declarations(text)
+        modules = []
+        for first_line, part in parts if len(parts) > 1 else ():
+            m = self._parse_memo(display, first_line, part)
+            if isinstance(m, GaitError):
+                break
+            modules.append(m)
+        else:
+            if modules:
+                return ast.Module(display, tuple(i for m in modules for i in m.imports),
+                                  tuple(d for m in modules for d in m.decls))
+        out = self._parse_memo(display, 0, text)
         if isinstance(out, GaitError):
             raise GaitError(out.diagnostics)
         return out
+
+    def _parse_memo(self, display: str, first_line: int, text: str) -> ast.Module | GaitError:
+        def make() -> ast.Module | GaitError:
+            try:  # blank lines before the part: its spans are the lines of the file
+                return parse_text("\n" * first_line + text, display)
+            except GaitError as e:
+                return e
+
+        return self.parsed.get((display, first_line, text), make)
 
     def check(self, path: Path, text: str, unsaved: Mapping[str, str] | None = None) -> CheckedDocument:
         """Check `text` as the file `path`, with `unsaved` (resolved path -> text: the other
