@@ -12,7 +12,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 ROWS = ["cli", "stance", "table", "transition_library", "transition_vs_grid", "transition_scaling",
-        "transition_24_legs", "player"]
+        "transition_24_legs", "player", "lsp"]
 
 
 def test_quick_benchmarks_write_every_row(tmp_path):
@@ -41,4 +41,6 @@ def test_quick_benchmarks_write_every_row(tmp_path):
     assert all(c["ms"] is None or c["ms"] > 0 for c in rows["transition_scaling"]["cells"].values())
     player = rows["player"]
     assert player.get("skipped") == "skipped: no gaitdsl.runtime" or player["value"] > 0
+    lsp = rows["lsp"]
+    assert lsp.get("skipped") == "skipped: no pygls ([lsp])" or (lsp["value"] > 0 and lsp["lines"] == 300)
     assert "gaitc benchmarks" in r.stdout and "cli" in r.stdout

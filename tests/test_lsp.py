@@ -395,3 +395,71 @@ def test_without_pygls_the_command_says_how_to_install_it(tmp_path: Path):
     assert r.returncode == 2
     assert "pip install 'gaitdsl[lsp]'" in r.stderr and "Traceback" not in r.stderr
     assert r.stdout == ""
+
+
+# ----------------------------------------------------------------- the pure parts, without a client
+
+def _parsed(parse, text: str, name: str):
+    from gaitdsl.errors import GaitError
+
+    try:
+        return parse(text, name)
+    except GaitError as e:
+        return e.diagnostics
+
+
+def test_a_file_parsed_by_declarations_is_the_file_parsed_whole():
+    """Every bundled file, every file of the diagnostics corpus (most with a syntax error) and
+    cut-short versions of them: the same module, or the same diagnostics, as `parse_text`."""
+    from gaitdsl.lsp.session import Session, declarations
+    from gaitdsl.parse import parse_text
+
+    files = sorted([*library_root().rglob("*.gait"), *(ROOT / "tests" / "diagnostics").glob("*.gait"),
+                    *DATA.glob("*.gait")])
+    session = Session()
+    cut = 0
+    for f in files:
+        text = f.read_bytes().decode("utf-8", "replace")
+        parts = declarations(text)
+        assert "".join(p for _, p in parts) == text
+        cut += len(parts) > 1
+        for t in (text, text[: len(text) * 2 // 3], text.replace("}", "", 1)):
+            assert _parsed(session.parse, t, str(f)) == _parsed(parse_text, t, str(f)), f
+    assert cut > len(files) // 2  # most files have several declarations: the cut is exercised
+
+
+def test_an_edit_re_parses_and_re_analyses_only_what_it_changed(tmp_path: Path):
+    from gaitdsl.lsp.session import Session
+
+    path = tmp_path / "many.gait"
+    gaits = "".join(f"gait g{i} on rhex {{\n    period 0.5 s\n    duty 0.6{i}\n    offset 0 0.5 0 0.5 0 0.5\n"
+                    "    shape hip = buehler(sweep 40 deg, center 0 deg)\n}\n" for i in range(6))
+    text = 'import "@rhex/rhex.gait"\n' + gaits
+    s = Session()
+    first = s.check(path, text)  # not on disk: an unsaved buffer
+    assert [d.code for d in first.diagnostics] == [] and len(first.result.gaits) == 6
+    parsed, analysed = s.parsed.misses, s.analysed.misses
+    edited = text.replace("duty 0.63", "duty 0.35")
+    again = s.check(path, edited)
+    assert s.parsed.misses - parsed == 1  # the one declaration that changed
+    assert s.analysed.misses - analysed == 1  # g3's analysis; the other five are re-used
+    assert not again.result.gaits["g3"].stance.valid and again.result.gaits["g2"] is first.result.gaits["g2"]
+    path.write_text(edited)  # the same diagnostics as the CLI's check of the saved file
+    assert again.diagnostics == api.check([str(path)]).diagnostics
+
+
+def test_keywords_completed_are_the_grammars_at_the_cursor():
+    from gaitdsl.lsp.features import completion
+
+    def words(text: str) -> set[str]:
+        lines = text.split("\n")
+        return {i.label for i in completion(None, DATA / "x.gait", text, len(lines) - 1, len(lines[-1]))
+                if i.kind == "keyword"}
+
+    assert words("robot r {\n    ") == {"leg", "joint", "com", "group", "valid", "stance"}
+    assert words("robot r {\n    stance ") == {"pause"}
+    assert words("robot r {\n    stance pause ") == {"allowed", "forbidden"}
+    assert words("gait g on r {\n    shape hip = keyframes ") == {"linear", "cubic"}
+    assert words("transition t on r {\n    leg 1 ") == {"flight", "pause", "lift"}
+    assert words("gait g on r {\n    valid when ") >= {"stance", "margin", "not", "always"}
+    assert words("gait g on r {\n  period 0.5 ss\n  ") == set()  # a syntax error before the cursor
