@@ -13,7 +13,8 @@ from conftest import cli_imports, run_gaitc
 from gaitdsl import __version__
 from gaitdsl.cli import app
 
-COMMANDS = [[], ["check"], ["check", "validity"], ["report"], ["compile"], ["transition"], ["plot"], ["simulate"], ["lsp"]]
+COMMANDS = [[], ["check"], ["check", "validity"], ["report"], ["compile"], ["transition"], ["plot"], ["simulate"],
+            ["lsp"]]
 WIDTHS = (80, 120)
 
 

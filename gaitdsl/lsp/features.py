@@ -213,8 +213,15 @@ def hover(doc: CheckedDocument, line: int, char: int) -> str | None:
     return None
 
 
-def _hover_ref(doc: CheckedDocument, ref: Ref) -> str | None:
+def _hover_ref(doc: CheckedDocument, ref: Ref) -> str | None:  # noqa: C901  (one case per kind of name)
     checked = doc.result.checked
+    if ref.role == "import":
+        for imp, key in import_targets(doc):
+            if imp.span == ref.span and key is not None:
+                names = checked.declared_in(key)
+                return (f"**import** {checked.program.files[key].display}: declares "
+                        + (", ".join(f"`{n}`" for n in names) or "nothing"))
+        return None
     a = doc.result.analyses.get(ref.name)
     if ref.role in ("gait", "transition"):
         if a is None:

@@ -100,6 +100,10 @@ def make_server() -> GaitServer:  # noqa: C901  (one handler per LSP method)
     def did_change(ls: GaitServer, params: T.DidChangeTextDocumentParams) -> None:
         ls.check(params.text_document.uri)
 
+    @server.feature(T.TEXT_DOCUMENT_DID_SAVE)
+    def did_save(ls: GaitServer, params: T.DidSaveTextDocumentParams) -> None:
+        ls.check(params.text_document.uri)  # imported files that are not open are read from disk again
+
     @server.feature(T.TEXT_DOCUMENT_DID_CLOSE)
     def did_close(ls: GaitServer, params: T.DidCloseTextDocumentParams) -> None:
         uri = params.text_document.uri

@@ -20,6 +20,7 @@ import re
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Mapping
 from dataclasses import dataclass
+from itertools import pairwise
 from pathlib import Path
 from typing import Generic, TypeVar
 
@@ -76,7 +77,7 @@ def declarations(text: str) -> list[tuple[int, str]]:
         code = _NOT_CODE.sub("", line)
         depth = max(0, depth + code.count("{") - code.count("}"))
     starts.append(len(lines))
-    return [(a, "\n".join(lines[a:b]) + ("\n" if b < len(lines) else "")) for a, b in zip(starts, starts[1:])]
+    return [(a, "\n".join(lines[a:b]) + ("\n" if b < len(lines) else "")) for a, b in pairwise(starts)]
 
 
 @dataclass
