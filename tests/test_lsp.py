@@ -463,3 +463,23 @@ def test_keywords_completed_are_the_grammars_at_the_cursor():
     assert words("transition t on r {\n    leg 1 ") == {"flight", "pause", "lift"}
     assert words("gait g on r {\n    valid when ") >= {"stance", "margin", "not", "always"}
     assert words("gait g on r {\n  period 0.5 ss\n  ") == set()  # a syntax error before the cursor
+
+
+def test_formatting_uses_gaitc_fmt(monkeypatch):
+    """The formatting request's text is `gaitdsl.fmt.format_source`'s (a stand-in module here,
+    so the wiring is tested whether or not `gaitc fmt` is merged); none when it has errors."""
+    import types
+
+    from gaitdsl.lsp.features import formatting
+
+    seen = []
+
+    def format_source(text, *, source):
+        seen.append(source)
+        return types.SimpleNamespace(text=None if "bad" in text else text.upper(), diagnostics=[])
+
+    monkeypatch.setitem(sys.modules, "gaitdsl.fmt", types.SimpleNamespace(format_source=format_source))
+    assert formatting("gait g on r {\n}\n", "x.gait") == "GAIT G ON R {\n}\n"
+    assert formatting("bad", "x.gait") is None
+    assert formatting("ALREADY\n", "x.gait") is None  # formatted already: no edit
+    assert seen == ["x.gait", "x.gait", "x.gait"]
