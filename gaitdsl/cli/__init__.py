@@ -15,7 +15,7 @@ import os
 import sys
 
 # isort: off
-from . import check, compile, plot, report, simulate, transition, fmt, imports  # noqa: F401  (each registers its command, in this order; `import` is a group, which typer lists after the commands)
+from . import check, compile, plot, report, simulate, transition, fmt, lsp, imports  # noqa: F401  (each registers its command, in this order; `import` is a group, which typer lists after the commands)
 # isort: on
 from .common import Fmt, OutFmt, app, check_app, check_out_folder
 
