@@ -138,7 +138,7 @@ def _decl_refs(d: ast.Decl) -> Iterator[Ref]:  # noqa: C901  (one case per kind 
                     yield Ref(s.leg.text, s.leg.span, "leg", d, False)
                 if s.joint is not None:
                     yield Ref(s.joint.text, s.joint.span, "joint", d, False)
-                if not isinstance(s.value, ast.Values):
+                if not isinstance(s.value, (ast.Values, ast.Windows)):
                     yield from _shape_refs(s.value, d)
             for v in d.rules:
                 yield from _rule_refs(v.rule, d)
