@@ -285,25 +285,25 @@ def test_syntax_error_gives_diagnostics_and_no_text():
 # ------------------------------------------------------------------ rules the formatter does not know
 
 def _grown_parser():
-    """The grammar with two rules added as other work will add them: several stance windows
-    per leg, and an affine value."""
+    """The grammar with two rules it does not have: a list of ranges on a leg line (shaped
+    like the stance windows the language now has, under another keyword), and an affine value."""
     from lark import Lark
 
     grammar = resources.grammar_file().read_text(encoding="utf-8")
-    grammar = grammar.replace("_leg_setting: offset_item", "_leg_setting: windows_item | offset_item")
+    grammar = grammar.replace("_leg_setting: ", "_leg_setting: ranges_item | ", 1)
     grammar = grammar.replace("period_item: \"period\" quantity", "period_item: \"period\" (quantity | affine)")
-    grammar += ('\nwindows_item: "stance" window ("," window)*\nwindow: number "->" number\n'
+    grammar += ('\nranges_item: "ranges" a_range ("," a_range)*\na_range: number "->" number\n'
                 'affine: number "+" number NAME\n')
     return Lark(grammar, parser="lalr", lexer="contextual", keep_all_tokens=True, maybe_placeholders=False)
 
 
 def test_unknown_rules_format_as_spaced_tokens():
-    text = "gait g on r {\n  period 0.62  +   0.05   turn\n  leg 1 stance 0->0.2 ,0.5 -> 0.7 # two windows\n}\n"
+    text = "gait g on r {\n  period 0.62  +   0.05   turn\n  leg 1 ranges 0->0.2 ,0.5 -> 0.7 # two ranges\n}\n"
     tree = _grown_parser().parse(text)
-    assert {t.data for t in tree.iter_subtrees()} >= {"windows_item", "window", "affine"}
+    assert {t.data for t in tree.iter_subtrees()} >= {"ranges_item", "a_range", "affine"}
     out = format_tree(tree, text)
     assert out == ("gait g on r {\n    period 0.62 + 0.05 turn\n"
-                   "    leg 1 stance 0 -> 0.2, 0.5 -> 0.7  # two windows\n}\n")
+                   "    leg 1 ranges 0 -> 0.2, 0.5 -> 0.7  # two ranges\n}\n")
     assert format_tree(_grown_parser().parse(out), out) == out
 
 
