@@ -167,5 +167,10 @@ def test_g204_robot_of_a_file_next_to_this_one(write):
 
 
 def test_g204_unknown_robot_with_nothing_to_suggest(write):
+    f = write("walk.gait", "gait g on strider { period 1 s offset 0 duty 1 }\n")
+    assert "declare it (`robot strider { leg 1 … }`)" in only(f, "G204").hint
+
+
+def test_g204_unknown_robot_a_bundled_library_declares(write):
     f = write("walk.gait", "gait g on quad { period 1 s offset 0 duty 1 }\n")
-    assert "declare it (`robot quad { leg 1 … }`)" in only(f, "G204").hint
+    assert only(f, "G204").hint == 'the bundled library declares it in @quad/quad.gait: add `import "@quad/quad.gait"`'
