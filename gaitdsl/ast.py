@@ -169,7 +169,21 @@ class PauseDecl(NamedTuple):
     span: Span
 
 
-RobotItem = Union[LegDecl, JointDecl, ComDecl, GroupDecl, ValidDecl, PauseDecl]
+class SimEntry(NamedTuple):
+    """One line of a robot's `sim { … }` block: `thigh length 0.285 m`, `knees inward`."""
+
+    part: Name
+    prop: Name
+    value: Values | None
+    span: Span
+
+
+class SimDecl(NamedTuple):
+    entries: tuple[SimEntry, ...]
+    span: Span
+
+
+RobotItem = Union[LegDecl, JointDecl, ComDecl, GroupDecl, ValidDecl, PauseDecl, SimDecl]
 
 
 class RobotDecl(NamedTuple):

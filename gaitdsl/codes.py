@@ -207,6 +207,24 @@ NEVER_TOUCHES_GROUND = ErrorCode(
     'duty 0',
     'Give some leg a positive duty factor, unless the gait is meant to be airborne.')
 
+UNKNOWN_SIM_ENTRY = ErrorCode(
+    'G350', 'unknown entry in a sim block', 'error',
+    'sim { thigh width 0.05 m }',
+    'Write one of the entries docs/language.md lists under "The sim block": `body mass`, `hip mass`, '
+    '`thigh length|mass|pitch`, `shank length|mass`, `foot radius|friction`, `knees inward|outward|backward|forward`.')
+SIM_VALUE_MISSING = ErrorCode(
+    'G351', 'sim entry needs a value, or takes none', 'error',
+    'sim { thigh length }',
+    'Give a number with its unit (`thigh length 0.285 m`, `body mass 19.2 kg`); `knees …` takes no number.')
+SIM_VALUE_OUT_OF_RANGE = ErrorCode(
+    'G352', 'sim value out of range', 'error',
+    'sim { body mass 0 kg }',
+    'Masses and lengths are positive (a hip mass may be 0), friction is in (0, 10], a thigh pitch within ±90°.')
+SIM_GEOMETRY_INCONSISTENT = ErrorCode(
+    'G353', 'sim geometry does not fit together', 'error',
+    'sim { shank length 0.03 m  foot radius 0.05 m }',
+    "Make the foot's radius smaller than half the shank's length.")
+
 # ---- G4xx: transitions
 
 NOT_A_LIFTOFF = ErrorCode(

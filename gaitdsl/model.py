@@ -31,6 +31,29 @@ class Joint:
     max_speed: float | None = None  # rad/s
 
 
+KneeLayout = Literal["inward", "outward", "backward", "forward"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimGeometry:
+    """A robot's `sim { … }` block: links and masses for `gaitc simulate` (SI units).
+
+    The defaults are a generic 20 kg quadruped's, used for what the block does not set;
+    `declared` names the entries it set ("thigh length", …)."""
+
+    body_mass_kg: float = 10.0
+    hip_mass_kg: float = 0.5  # lumped at the hip, on the body
+    thigh_length_m: float = 0.2  # hip pitch axis to knee axis
+    thigh_mass_kg: float = 0.5
+    shank_length_m: float = 0.2  # knee axis to the foot sphere's centre
+    shank_mass_kg: float = 0.2
+    foot_radius_m: float = 0.02
+    foot_friction: float = 1.0
+    thigh_pitch_rad: float = 0.0  # the thigh's tilt from vertical at hip angle 0, toward the knee's side
+    knees: KneeLayout = "inward"  # which way the knees point: inward = front back, hind forward
+    declared: frozenset[str] = frozenset()
+
+
 @dataclass(frozen=True, kw_only=True)
 class Robot:
     name: str
@@ -43,6 +66,7 @@ class Robot:
     rule: Rule
     rule_span: Span | None = None
     stance_pause_allowed: bool = False
+    sim: SimGeometry | None = None  # the `sim { … }` block, if any
 
     @property
     def leg_ids(self) -> list[str]:

@@ -386,6 +386,25 @@ class _ToAst(Transformer_NonRecursive):
     def pause_decl(self, meta: Meta, mode: Token) -> ast.PauseDecl:
         return ast.PauseDecl(str(mode) == "allowed", self._sp(meta))
 
+    def sim_unit(self, meta: Meta, tok: Token) -> ast.Unit:
+        return ast.Unit(str(tok), self._sp(tok))
+
+    def sim_setting(self, meta: Meta, prop: Token, n: _Literal | None,
+                    unit: ast.Unit | None) -> tuple[ast.Name, ast.Values | None, Span]:
+        value = ast.Values((self._num(n),), unit, _join(n.span, unit.span) if unit else n.span) if n else None
+        return self._name(prop), value, self._sp(meta)
+
+    def sim_part(self, meta: Meta, part: Token,
+                 *settings: tuple[ast.Name, ast.Values | None, Span]) -> tuple[ast.SimEntry, ...]:
+        p = self._name(part)
+        return tuple(ast.SimEntry(p, prop, value, span) for prop, value, span in settings)
+
+    def sim_word(self, meta: Meta, part: Token, word: Token) -> tuple[ast.SimEntry, ...]:
+        return (ast.SimEntry(self._name(part), self._name(word), None, self._sp(meta)),)
+
+    def sim_decl(self, meta: Meta, *parts: tuple[ast.SimEntry, ...]) -> ast.SimDecl:
+        return ast.SimDecl(tuple(e for p in parts for e in p), self._sp(meta))
+
     def robot_decl(self, meta: Meta, name: Token, *items: ast.RobotItem) -> ast.RobotDecl:
         s = self._sp(meta)
         return ast.RobotDecl(self._declared(self._name(name), _end(s)), items, s, self.file)

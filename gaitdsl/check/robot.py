@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 
 from .. import ast, codes
 from .. import rules as R
 from ..errors import Collector, Span
-from ..model import Joint, Leg, Robot
+from ..model import Joint, Leg, Robot, SimGeometry
 from .context import Context
 from .names import did_you_mean
 from .rules import RuleScope, rule
@@ -30,6 +31,8 @@ class _Parts:
     valid: ast.ValidDecl | None = None
     pause: bool | None = None
     missing_at: list[str] = field(default_factory=list)  # legs without `at (x, y)`
+    sim: SimGeometry | None = None
+    sim_span: Span | None = None
 
 
 def robot(ctx: Context, d: ast.RobotDecl) -> Robot | None:
@@ -47,7 +50,8 @@ def robot(ctx: Context, d: ast.RobotDecl) -> Robot | None:
     return Robot(name=d.name.text, source=ctx.display(ctx.out.origin[d.name.text]),
                  span=d.name.span, legs=tuple(parts.legs), joints=tuple(parts.joints),
                  com=parts.com or (Fraction(0), Fraction(0)), groups=tuple(parts.groups.items()), rule=robot_rule,
-                 rule_span=parts.valid.span if parts.valid else None, stance_pause_allowed=bool(parts.pause))
+                 rule_span=parts.valid.span if parts.valid else None, stance_pause_allowed=bool(parts.pause),
+                 sim=parts.sim)
 
 
 def _item(col: Collector, it, parts: _Parts) -> None:
@@ -67,6 +71,12 @@ def _item(col: Collector, it, parts: _Parts) -> None:
             if parts.valid is not None:
                 col.add(codes.SET_TWICE, "`valid when` is set twice", it.span, "combine the rules with `and`")
             parts.valid = it
+        case ast.SimDecl():
+            if parts.sim_span is not None:
+                col.add(codes.SET_TWICE, f"the sim block is written twice (first at line {parts.sim_span.line})",
+                        it.span, "put all the sim entries in one `sim { … }` block")
+            else:
+                parts.sim, parts.sim_span = _sim(col, it), it.span
         case ast.PauseDecl():
             if parts.pause is not None:
                 col.add(codes.SET_TWICE, "`stance pause` is set twice", it.span, "keep one `stance pause` line")
@@ -139,3 +149,123 @@ def _group(col: Collector, it: ast.GroupDecl, parts: _Parts) -> None:
         else:
             mask |= 1 << ids.index(leg.text)
     parts.groups[it.name.text] = mask
+
+
+# The sim block's entries: (part, property) -> (unit kind, SimGeometry field, lowest, highest, lowest allowed).
+# A kind of None takes a plain number; "mass" takes kg.
+_SIM_NUMBERS: dict[tuple[str, str], tuple[str | None, str, float, float, bool]] = {
+    ("body", "mass"): ("mass", "body_mass_kg", 0.0, 1e4, False),
+    ("hip", "mass"): ("mass", "hip_mass_kg", 0.0, 1e3, True),
+    ("thigh", "length"): ("length", "thigh_length_m", 0.0, 10.0, False),
+    ("thigh", "mass"): ("mass", "thigh_mass_kg", 0.0, 1e3, False),
+    ("thigh", "pitch"): ("angle", "thigh_pitch_rad", -math.pi / 2, math.pi / 2, False),
+    ("shank", "length"): ("length", "shank_length_m", 0.0, 10.0, False),
+    ("shank", "mass"): ("mass", "shank_mass_kg", 0.0, 1e3, False),
+    ("foot", "radius"): ("length", "foot_radius_m", 0.0, 1.0, False),
+    ("foot", "friction"): (None, "foot_friction", 0.0, 10.0, False),
+}
+KNEE_LAYOUTS = ("inward", "outward", "backward", "forward")
+_SIM_UNITS = {"mass": "kg", "length": "m", "angle": "deg", None: ""}
+
+
+def _sim(col: Collector, d: ast.SimDecl) -> SimGeometry | None:
+    """The geometry a `sim { … }` block declares over the defaults; None after an error in it."""
+    n0 = len(col.errors)
+    values: dict[str, object] = {}
+    seen: dict[str, ast.SimEntry] = {}
+    for e in d.entries:
+        key = f"{e.part.text} {e.prop.text}" if e.part.text != "knees" else "knees"
+        if key in seen:
+            col.add(codes.SET_TWICE, f"`{key}` is set twice in the sim block (first at line {seen[key].span.line})",
+                    e.span, "keep one of the two lines")
+            continue
+        seen[key] = e
+        if e.part.text == "knees":
+            _sim_knees(col, e, values)
+            continue
+        spec = _SIM_NUMBERS.get((e.part.text, e.prop.text))
+        if spec is None:
+            _unknown_sim_entry(col, e)
+            continue
+        kind, name, lo, hi, closed = spec
+        if e.value is None:
+            col.add(codes.SIM_VALUE_MISSING, f"`{key}` needs a value", e.span,
+                    f"write e.g. `{e.part.text} ({e.prop.text} {_example(kind)})`")
+            continue
+        v = _sim_mass(col, e.value, key) if kind == "mass" else one(col, e.value, kind, key)
+        if v is None:
+            continue
+        v = float(v)
+        if not ((lo <= v if closed else lo < v) and v <= hi):
+            col.add(codes.SIM_VALUE_OUT_OF_RANGE, f"`{key}` is {e.value.nums[0].text}"
+                    + (f" {e.value.unit.name}" if e.value.unit else "")
+                    + f"; it must be {'at least' if closed else 'more than'} {_shown(lo, kind)} and at most "
+                    f"{_shown(hi, kind)}", e.value.span, _range_hint(key, kind))
+            continue
+        values[name] = v
+    if len(col.errors) > n0:
+        return None
+    g = SimGeometry(**values, declared=frozenset(seen))  # type: ignore[arg-type]
+    if not g.foot_radius_m < g.shank_length_m / 2:
+        at = seen.get("foot radius") or seen.get("shank length")
+        assert at is not None  # (the defaults fit together)
+        col.add(codes.SIM_GEOMETRY_INCONSISTENT,
+                f"the foot's radius ({g.foot_radius_m:.4g} m) is not smaller than half the shank "
+                f"({g.shank_length_m:.4g} m)", at.span,
+                "the foot is a sphere at the shank's end: make its radius smaller than half the shank's length")
+        return None
+    return g
+
+
+def _sim_knees(col: Collector, e: ast.SimEntry, values: dict[str, object]) -> None:
+    if e.prop.text not in KNEE_LAYOUTS:
+        col.add(codes.UNKNOWN_SIM_ENTRY, f"unknown knee layout `{e.prop.text}`", e.prop.span,
+                did_you_mean(e.prop.text, list(KNEE_LAYOUTS), "layouts: ") or "")
+    elif e.value is not None:
+        col.add(codes.SIM_VALUE_MISSING, "`knees` takes a layout word, not a number", e.value.span,
+                f"write `knees {e.prop.text}`")
+    else:
+        values["knees"] = e.prop.text
+
+
+def _unknown_sim_entry(col: Collector, e: ast.SimEntry) -> None:
+    parts = sorted({p for p, _ in _SIM_NUMBERS} | {"knees"})
+    if e.part.text not in parts:
+        col.add(codes.UNKNOWN_SIM_ENTRY, f"unknown part `{e.part.text}` in the sim block", e.part.span,
+                did_you_mean(e.part.text, parts, "parts: ") or "")
+        return
+    props = [p for (part, p) in _SIM_NUMBERS if part == e.part.text]
+    col.add(codes.UNKNOWN_SIM_ENTRY, f"the {e.part.text} has no `{e.prop.text}` in the sim block", e.prop.span,
+            did_you_mean(e.prop.text, props, f"the {e.part.text}'s entries: ") or "")
+
+
+def _sim_mass(col: Collector, v: ast.Values, what: str) -> float | None:
+    """A mass in kg (the only mass unit)."""
+    if v.unit is None:
+        col.add(codes.MISSING_UNIT, f"{what} needs a unit (mass)", v.span, f"add the unit: `{v.nums[0].text} kg`")
+        return None
+    if v.unit.name != "kg":
+        col.add(codes.WRONG_UNIT, f"`{v.unit.name}` is not a unit of mass (for {what})", v.unit.span,
+                "mass units: kg")
+        return None
+    return float(v.nums[0].value)
+
+
+def _example(kind: str | None) -> str:
+    return {"mass": "1 kg", "length": "0.2 m", "angle": "30 deg", None: "0.8"}[kind]
+
+
+def _shown(x: float, kind: str | None) -> str:
+    if kind == "angle":
+        return f"{math.degrees(x):g} deg"
+    return f"{x:g}" + (f" {_SIM_UNITS[kind]}" if _SIM_UNITS[kind] else "")
+
+
+def _range_hint(key: str, kind: str | None) -> str:
+    if kind == "angle":
+        return "the thigh's pitch at hip angle 0 is measured from vertical, toward the knee's side"
+    if key == "hip mass":
+        return "the hip's mass may be 0 (then it is counted in the body's)"
+    if key == "foot friction":
+        return "a Coulomb friction coefficient, about 0.5-1.0 on most floors"
+    return f"give the {key.split()[0]}'s {key.split()[1]} as a positive number in {_SIM_UNITS[kind]}"
