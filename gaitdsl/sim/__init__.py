@@ -25,7 +25,7 @@ from .. import runtime as rt
 from ..api import Result
 from . import metrics
 from .engine import SimUnavailable, available, import_mujoco
-from .model import STAIR_HALF_WIDTH_M, SimParams, build_xml, hip_positions, load, terrain_height
+from .model import STAIR_HALF_WIDTH_M, SimParams, build_xml, hip_positions, leg_kind, load, terrain_height
 from .run import run
 from .summary import summary_text
 from .tables import Played, SimSourceError, played
@@ -65,6 +65,7 @@ def simulate(res: Result, name: str, *, duration: float | None = None, terrain: 
     # the terrain's own parameters: only where the stairs begin depends on what is simulated
     tp = replace(p, stair_start_m=p.stair_start_m if kind == "gait" else p.transition_stair_start_m)
     hips = hip_positions(what.robot)
+    leg_kind(what.robot)  # (a robot the model cannot build: ValueError before anything runs)
     player = rt.Player(what.library, what.start)
     if duration is None:
         duration = _default_duration(what, player, terrain, lead_s, after_s)
@@ -73,7 +74,7 @@ def simulate(res: Result, name: str, *, duration: float | None = None, terrain: 
     if video is not None and Path(video).suffix.lower() not in VIDEO_FORMATS:
         raise ValueError(f"--video must end in {' or '.join(VIDEO_FORMATS)}, not {Path(video).name!r}")
 
-    m = load(mujoco, hips, tp, terrain, player.frame.position[:, 0].copy())
+    m = load(mujoco, what.robot, tp, terrain, player.frame.position.copy())
     recorder = Recorder(mujoco, m.model, m.torso, video_fps, p.timestep_s) if video else None
     switch_to = what.report["to"] if kind == "transition" else None
     trace = run(mujoco, m, player, tp, terrain, duration, switch_to=switch_to, lead_s=lead_s, recorder=recorder)
@@ -81,7 +82,7 @@ def simulate(res: Result, name: str, *, duration: float | None = None, terrain: 
     out = {
         "gaitc_sim": SIM_SCHEMA,
         "simulated": _simulated(what.report, terrain, duration, p, mujoco.__version__),
-        "model": {"legs": len(hips), "hips_m": [list(h) for h in hips], **asdict(p)},
+        "model": {"legs": len(hips), "hips_m": [list(h) for h in hips], **asdict(p), "geometry": m.geometry},
         **metrics.motion(trace, p, duration),
     }
     if terrain == "stairs":

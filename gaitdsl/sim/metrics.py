@@ -74,9 +74,22 @@ def motion(tr: Trace, p: SimParams, duration: float) -> dict[str, Any]:
         "first_airborne_at_s": float(t[np.argmax(airborne)]) if airborne.any() else None,
         "max_hip_tracking_error_rad": float(tr.hip_error.max()),
         "mean_hip_tracking_error_rad": float(tr.hip_error.mean()),
+        "max_joint_tracking_error_rad": float(tr.joint_error.max()),
+        **foot_slip(tr, upright(tr, fall)),
         "final_x_m": float(tr.x[-1]),
         "final_height_above_ground_m": float(tr.height[-1]),
     }
+
+
+def foot_slip(tr: Trace, sel: np.ndarray) -> dict[str, Any]:
+    """The feet's mean horizontal speed while the table says they are in stance, over samples `sel`
+    (before any fall): all feet together, and per leg (None for a leg never in stance)."""
+    stance = tr.table_stance & sel[:, None]
+    speeds = tr.foot_speed
+    per_leg = [float(speeds[stance[:, i], i].mean()) if stance[:, i].any() else None
+               for i in range(speeds.shape[1])]
+    return {"foot_slip_m_s": float(speeds[stance].mean()) if stance.any() else None,
+            "foot_slip_by_leg_m_s": per_leg}
 
 
 def stairs(tr: Trace, p: SimParams) -> dict[str, Any]:

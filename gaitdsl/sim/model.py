@@ -10,12 +10,13 @@ touch the ground.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import asdict, dataclass, replace
+from typing import Any, Literal
 
 import numpy as np
 
-from ..model import Robot
+from ..model import Robot, SimGeometry
+from . import legged
 
 STAIR_HALF_WIDTH_M = 1.5  # the steps are 3 m wide, centred on the start line
 
@@ -42,6 +43,14 @@ class SimParams:
     hip_torque_limit_nm: float = 15.0
     hip_armature_kgm2: float = 0.005  # reflected motor inertia
     friction: float = 1.0
+    # legs with a hip and a knee (gaitdsl.sim.legged): the servos and drives of MuJoCo Menagerie's
+    # anybotics_anymal_c/anymal_c.xml (position kp 100, force range ±80 N·m, joint damping 1);
+    # kv and the armature are designed here
+    joint_kp_nm_rad: float = 100.0
+    joint_kv_nms_rad: float = 2.0
+    joint_torque_limit_nm: float = 80.0
+    joint_damping_nms_rad: float = 1.0
+    joint_armature_kgm2: float = 0.01
     timestep_s: float = 0.001  # physics and control rate: 1 kHz
     settle_s: float = 0.5  # hold the start pose this long before playing
     fall_tilt_deg: float = 60.0  # "fell": the body tilted more than this
@@ -101,7 +110,6 @@ def terrain_height(p: SimParams, terrain: str, x: float, y: float = 0.0) -> floa
 
 def build_xml(hips: list[tuple[float, float]], p: SimParams, terrain: str = "flat", z0: float = 0.3) -> str:
     """MJCF for a box body with one C leg per hip position (x, y), metres."""
-    hx, hy, hz = p.body_half_size_m
     pts = leg_points(p, p.leg_segments)
     half = p.leg_segments // 2
     knee = pts[half]
@@ -119,17 +127,37 @@ def build_xml(hips: list[tuple[float, float]], p: SimParams, terrain: str = "fla
             for a, b in zip(pts[half:-1], pts[half + 1:], strict=True))
         legs.append(
             f'<body name="leg{i}" pos="{x:.5f} {y:.5f} 0">'
-            f'<joint name="hip{i}" type="hinge" axis="0 1 0" armature="{p.hip_armature_kgm2}"/>{up}'
+            f'<joint name="j{i}_0" type="hinge" axis="0 1 0" armature="{p.hip_armature_kgm2}"/>{up}'
             f'<body name="shin{i}" pos="{knee[0]:.5f} 0 {knee[2]:.5f}">'
             f'<joint name="knee{i}" type="hinge" axis="0 1 0" stiffness="{p.knee_stiffness_nm_rad}" '
             f'damping="{p.knee_damping_nms_rad}" range="-0.6 0.6" limited="true"/>{low}'
             f'</body></body>')
     acts = "".join(
-        f'<position joint="hip{i}" kp="{p.hip_kp_nm_rad}" kv="{p.hip_kv_nms_rad}" ctrllimited="false" '
+        f'<position joint="j{i}_0" kp="{p.hip_kp_nm_rad}" kv="{p.hip_kv_nms_rad}" ctrllimited="false" '
         f'forcelimited="true" forcerange="{-p.hip_torque_limit_nm} {p.hip_torque_limit_nm}"/>'
         for i in range(len(hips)))
-    legs_xml = "\n      ".join(legs)
-    return f"""<mujoco model="rhex_like">
+    hx, hy, hz = p.body_half_size_m
+    torso = (f'<geom name="torso" type="box" size="{hx} {hy} {hz}" mass="{p.body_mass_kg}" contype="2" '
+             f'conaffinity="1" rgba=".2 .35 .6 1"/>')
+    return _mjcf("rhex_like", p, terrain, z0, torso, "\n      ".join(legs), acts)
+
+
+def build_legged_xml(hips: list[tuple[float, float]], g: SimGeometry, limits: list[tuple[float, float] | None],
+                     p: SimParams, terrain: str = "flat", z0: float = 0.6) -> str:
+    """MJCF for a box body with a thigh, a shank and a foot sphere per hip position (gaitdsl.sim.legged)."""
+    hx, hy, hz = legged.body_half_size(hips)
+    torso = (f'<geom name="torso" type="box" size="{hx} {hy} {hz}" mass="{g.body_mass_kg}" contype="2" '
+             f'conaffinity="1" rgba=".2 .35 .6 1"/>' + legged.hips_xml(hips, g))
+    legs = legged.legs_xml(hips, g, limits, p.joint_armature_kgm2, p.joint_damping_nms_rad)
+    acts = "".join(
+        f'<position joint="j{i}_{j}" kp="{p.joint_kp_nm_rad}" kv="{p.joint_kv_nms_rad}" ctrllimited="false" '
+        f'forcelimited="true" forcerange="{-p.joint_torque_limit_nm} {p.joint_torque_limit_nm}"/>'
+        for i in range(len(hips)) for j in range(2))
+    return _mjcf("legged", p, terrain, z0, torso, legs, acts)
+
+
+def _mjcf(name: str, p: SimParams, terrain: str, z0: float, torso: str, legs: str, acts: str) -> str:
+    return f"""<mujoco model="{name}">
   <compiler angle="radian"/>
   <option timestep="{p.timestep_s}" integrator="implicitfast"/>
   <default><geom friction="{p.friction} 0.005 0.0001" condim="3"/></default>
@@ -147,9 +175,8 @@ def build_xml(hips: list[tuple[float, float]], p: SimParams, terrain: str = "fla
       <freejoint name="root"/>
       <light name="spot" mode="trackcom" pos="0 0 2.5" dir="0 0 -1" cutoff="35" exponent="2" diffuse=".35 .35 .35"
              castshadow="true"/>
-      <geom name="torso" type="box" size="{hx} {hy} {hz}" mass="{p.body_mass_kg}" contype="2" conaffinity="1"
-            rgba=".2 .35 .6 1"/>
-      {legs_xml}
+      {torso}
+      {legs}
     </body>
   </worldbody>
   <actuator>{acts}</actuator>
@@ -157,17 +184,30 @@ def build_xml(hips: list[tuple[float, float]], p: SimParams, terrain: str = "fla
 """
 
 
+LegKind = Literal["c_leg", "hip_knee"]
+
+
 def hip_positions(robot: Robot) -> list[tuple[float, float]]:
-    """Each leg's hip (x, y), metres; `ValueError` for a robot the RHex-like model cannot build."""
+    """Each leg's hip (x, y), metres; `ValueError` for a leg without `at`."""
     hips = []
     for leg in robot.legs:
         if leg.position is None:
             raise ValueError(f"robot {robot.name}: leg {leg.id} has no `at` position; the model needs hip positions")
         hips.append((float(leg.position[0]), float(leg.position[1])))
-    if len(robot.joints) != 1 or robot.joints[0].kind != "rotary":
-        raise ValueError(f"robot {robot.name}: the RHex-like model needs exactly one rotary hip joint per leg "
-                         f"(it has {', '.join(j.name + ' ' + j.kind for j in robot.joints) or 'none'})")
     return hips
+
+
+def leg_kind(robot: Robot) -> LegKind:
+    """Which model the robot's legs get: RHex's C legs (one rotary joint) or a hip and a knee
+    (two joints: the first the hip's pitch, the second the knee); `ValueError` otherwise."""
+    js = robot.joints
+    if len(js) == 1 and js[0].kind == "rotary":
+        return "c_leg"
+    if len(js) == 2:
+        return "hip_knee"
+    raise ValueError(f"robot {robot.name}: the model needs one rotary joint per leg (RHex-like C legs) or two "
+                     f"joints, a hip pitch then a knee (it has "
+                     f"{', '.join(j.name + ' ' + j.kind for j in js) or 'none'})")
 
 
 def start_height(p: SimParams, hip_angles: np.ndarray) -> float:
@@ -183,28 +223,83 @@ class Model:
 
     model: Any  # mujoco.MjModel
     data: Any  # mujoco.MjData
-    hip_qpos: list[int]  # qpos address of each hip, in leg order
+    joint_qpos: list[int]  # qpos address of each driven joint, leg-major ([leg, joint] flattened)
     torso: int  # body id
     torso_geom: int
     ground: set[int]  # geoms that are ground: the floor and the steps
     steps: set[int]
+    kind: LegKind
+    geom_leg: np.ndarray  # per geom: the leg it belongs to, or -1
+    foot_body: list[int]  # per leg: the body that carries its foot
+    foot_point: np.ndarray  # per leg: the foot's point in that body's frame (toe, or sphere bottom at rest)
+    ctrl_lo: np.ndarray  # per actuator: the joint's limits (-inf, inf for a rotary joint)
+    ctrl_hi: np.ndarray
+    max_speed: np.ndarray  # per actuator: the joint's `max speed`, inf without one
+    feed_forward: np.ndarray  # per actuator: kv/kp, the velocity feed-forward gain
+    geometry: dict[str, Any]  # what the report's `model` says of the legs
 
 
-def load(mujoco: Any, hips: list[tuple[float, float]], p: SimParams, terrain: str, hip_angles: np.ndarray) -> Model:
-    """Compile the model, standing with its hips at `hip_angles` and its lowest toe just above the ground."""
-    model = mujoco.MjModel.from_xml_string(build_xml(hips, p, terrain, start_height(p, hip_angles)))
+def load(mujoco: Any, robot: Robot, p: SimParams, terrain: str, angles: np.ndarray) -> Model:
+    """Compile `robot`'s model, standing at the [leg, joint] `angles`, its lowest foot just above the ground."""
+    hips = hip_positions(robot)
+    kind = leg_kind(robot)
+    n = len(hips)
+    joints = robot.joints
+    if kind == "c_leg":
+        g_sim = robot.sim
+        if g_sim is not None:  # RHex's C legs read only the body's mass and the feet's friction
+            p = replace(p, body_mass_kg=g_sim.body_mass_kg if "body mass" in g_sim.declared else p.body_mass_kg,
+                        friction=g_sim.foot_friction if "foot friction" in g_sim.declared else p.friction)
+        xml = build_xml(hips, p, terrain, start_height(p, angles[:, 0]))
+        ff = np.full(n, p.hip_kv_nms_rad / p.hip_kp_nm_rad)
+        pts = leg_points(p, p.leg_segments)
+        toe = pts[-1] - pts[p.leg_segments // 2]
+        geometry: dict[str, Any] = {"legs": "c_leg"}
+    else:
+        g = legged.geometry(robot)
+        sides = legged.knee_sides(hips, g)
+        limits = [(j.lower, j.upper) if j.kind == "limited" and j.lower is not None and j.upper is not None
+                  else None for j in joints]
+        xml = build_legged_xml(hips, g, limits, p, terrain,  # type: ignore[arg-type]
+                               legged.start_height(g, sides, angles))
+        ff = np.full(2 * n, p.joint_kv_nms_rad / p.joint_kp_nm_rad)
+        geometry = {"legs": "hip_knee", "knee_sides": ["forward" if d > 0 else "backward" for d in sides],
+                    **{k: (sorted(v) if isinstance(v, frozenset) else v) for k, v in asdict(g).items()}}
+    model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
 
     def ident(kind: Any, name: str) -> int:
         return int(mujoco.mj_name2id(model, kind, name))
 
-    hip_qpos = [model.jnt_qposadr[ident(mujoco.mjtObj.mjOBJ_JOINT, f"hip{i}")] for i in range(len(hips))]
-    data.qpos[hip_qpos] = hip_angles
-    data.ctrl[:] = hip_angles
+    J = mujoco.mjtObj.mjOBJ_JOINT
+    nj = angles.shape[1]
+    joint_qpos = [int(model.jnt_qposadr[ident(J, f"j{i}_{j}")]) for i in range(n) for j in range(nj)]
+    data.qpos[joint_qpos] = angles.reshape(-1)
+    data.ctrl[:] = angles.reshape(-1)
     mujoco.mj_forward(model, data)
     steps = set()
     if terrain == "stairs":
         steps = {ident(mujoco.mjtObj.mjOBJ_GEOM, f"step{k}") for k in range(p.stair_count)}
-    return Model(model=model, data=data, hip_qpos=hip_qpos, torso=ident(mujoco.mjtObj.mjOBJ_BODY, "torso"),
+    B = mujoco.mjtObj.mjOBJ_BODY
+    geom_leg = np.full(model.ngeom, -1, dtype=np.int64)
+    leg_bodies = {}
+    for i in range(n):
+        for b in ((f"leg{i}", f"shin{i}") if kind == "c_leg" else (f"thigh{i}", f"shank{i}")):
+            leg_bodies[ident(B, b)] = i
+    for gi in range(model.ngeom):
+        geom_leg[gi] = leg_bodies.get(int(model.geom_bodyid[gi]), -1)
+    if kind == "c_leg":
+        foot_body = [ident(B, f"shin{i}") for i in range(n)]
+        foot_point = np.array([toe] * n)
+    else:
+        foot_body = [ident(B, f"shank{i}") for i in range(n)]
+        foot_point = np.array([model.geom_pos[ident(mujoco.mjtObj.mjOBJ_GEOM, f"foot{i}")]
+                               - np.array([0.0, 0.0, g.foot_radius_m]) for i in range(n)])
+    lo = np.array([j.lower if j.kind == "limited" and j.lower is not None else -np.inf for j in joints] * n)
+    hi = np.array([j.upper if j.kind == "limited" and j.upper is not None else np.inf for j in joints] * n)
+    vmax = np.array([j.max_speed if j.max_speed is not None else np.inf for j in joints] * n)
+    return Model(model=model, data=data, joint_qpos=joint_qpos, torso=ident(B, "torso"),
                  torso_geom=ident(mujoco.mjtObj.mjOBJ_GEOM, "torso"),
-                 ground={ident(mujoco.mjtObj.mjOBJ_GEOM, "floor")} | steps, steps=steps)
+                 ground={ident(mujoco.mjtObj.mjOBJ_GEOM, "floor")} | steps, steps=steps, kind=kind,
+                 geom_leg=geom_leg, foot_body=foot_body, foot_point=foot_point, ctrl_lo=lo, ctrl_hi=hi,
+                 max_speed=vmax, feed_forward=ff, geometry=geometry)

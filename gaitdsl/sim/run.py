@@ -1,7 +1,8 @@
-"""The run: hold the start pose, then step the physics at 1 kHz with the hips driven by the player.
+"""The run: hold the start pose, then step the physics at 1 kHz with the joints driven by the player.
 
-Each hip is a PD servo (MuJoCo's position actuator) tracking `gaitdsl.runtime.Player`'s
-positions, with its velocities as feed-forward.
+Each joint is a PD servo (MuJoCo's position actuator) tracking `gaitdsl.runtime.Player`'s
+positions (slewed at the joint's `max speed`, within its limits), with its velocities as
+feed-forward.
 """
 
 from __future__ import annotations
@@ -46,9 +47,14 @@ def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, du
     `recorder` (a `video.Recorder`) is offered every step."""
     settle(mujoco, m, p)
     dt = p.timestep_s
-    ff = p.hip_kv_nms_rad / p.hip_kp_nm_rad
     n = int(round(duration / dt))
-    tr = Trace.zeros(n)
+    legs = len(m.foot_body)
+    tr = Trace.zeros(n, legs)
+    jacp = np.zeros((3, m.model.nv))
+    # the servo's set point: the player's position, slewed at the joint's `max speed` and held
+    # within its limits; velocity feed-forward likewise capped
+    held = m.data.ctrl.copy()
+    step = m.max_speed * dt
     tr.x_start = float(m.data.xpos[m.torso][0])
     requested = False
     for k in range(n):
@@ -57,9 +63,14 @@ def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, du
             player.request(switch_to)
             requested = True
         f = player.step(dt)
-        m.data.ctrl[:] = f.position[:, 0] + ff * f.velocity[:, 0]
+        want = f.position.reshape(-1)
+        held = np.clip(np.clip(want, held - step, held + step), m.ctrl_lo, m.ctrl_hi)
+        vel = np.clip(f.velocity.reshape(-1), -m.max_speed, m.max_speed)
+        m.data.ctrl[:] = held + m.feed_forward * vel
         mujoco.mj_step(m.model, m.data)
-        _sample(tr, k, t + dt, m, p, terrain, f.position[:, 0])
+        _sample(tr, k, t + dt, m, p, terrain, want, f.position.shape[1])
+        tr.table_stance[k] = f.contact.astype(bool)
+        _foot_speeds(mujoco, m, tr.foot_speed[k], jacp)
         if player.in_transition:
             tr.mode[k] = DURING
         else:
@@ -69,14 +80,37 @@ def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, du
     return tr
 
 
-def _sample(tr: Trace, k: int, t: float, m: Model, p: SimParams, terrain: str, commanded: np.ndarray) -> None:
+def _foot_speeds(mujoco: Any, m: Model, out: np.ndarray, jacp: np.ndarray) -> None:
+    """Each foot's horizontal speed at its ground point: where it touches the ground, else its
+    lowest point (the toe, or the sphere's bottom), as a point moving with the leg."""
+    data = m.data
+    point: dict[int, np.ndarray] = {}
+    for c in data.contact[:data.ncon]:
+        g1, g2 = int(c.geom[0]), int(c.geom[1])
+        if g1 in m.ground or g2 in m.ground:
+            leg = max(int(m.geom_leg[g1]), int(m.geom_leg[g2]))
+            if leg >= 0 and leg not in point:
+                point[leg] = np.array(c.pos)
+    for leg, body in enumerate(m.foot_body):
+        at = point.get(leg)
+        if at is None:
+            at = data.xpos[body] + data.xmat[body].reshape(3, 3) @ m.foot_point[leg]
+        mujoco.mj_jac(m.model, data, jacp, None, at, body)
+        v = jacp @ data.qvel
+        out[leg] = math.hypot(v[0], v[1])
+
+
+def _sample(tr: Trace, k: int, t: float, m: Model, p: SimParams, terrain: str, commanded: np.ndarray,
+            joints: int) -> None:
     """Record sample `k` (time `t`) of the model's state after a step."""
     data = m.data
     x, y, z = (float(v) for v in data.xpos[m.torso])
     tr.time[k], tr.x[k], tr.y[k], tr.z[k] = t, x, y, z
     tr.height[k] = z - terrain_height(p, terrain, x, y)
     tr.roll[k], tr.pitch[k], tr.yaw[k], tr.tilt[k] = orientation(data.xquat[m.torso])
-    tr.hip_error[k] = float(np.abs(data.qpos[m.hip_qpos] - commanded).max())
+    err = np.abs(data.qpos[m.joint_qpos] - commanded)
+    tr.hip_error[k] = float(err[::joints].max())
+    tr.joint_error[k] = float(err.max())
     on_feet = on_body = False
     for g1, g2 in data.contact.geom[:data.ncon].tolist():
         if tr.first_step_contact_s is None and (g1 in m.steps or g2 in m.steps):

@@ -17,7 +17,11 @@ def summary_text(r: dict[str, Any]) -> str:
              f"  min body height  {r['min_body_height_m']:.3f} m above the ground",
              f"  body on ground   {100 * r['body_ground_contact_fraction']:.1f} % of the time; airborne "
              f"{100 * r['airborne_fraction']:.1f} % (longest {r['longest_airborne_s'] * 1000:.0f} ms)",
-             f"  hip tracking     max error {r['max_hip_tracking_error_rad']:.3f} rad",
+             f"  hip tracking     max error {r['max_hip_tracking_error_rad']:.3f} rad"
+             + (f" (all joints {r['max_joint_tracking_error_rad']:.3f} rad)"
+                if r["max_joint_tracking_error_rad"] != r["max_hip_tracking_error_rad"] else ""),
+             "  foot slip        " + (f"{r['foot_slip_m_s']:.3f} m/s mean, feet in stance"
+                                     if r["foot_slip_m_s"] is not None else "no foot in stance"),
              f"  fell             {'yes' if r['fell'] else 'no'}"]
     if "stairs" in r:
         st = r["stairs"]
