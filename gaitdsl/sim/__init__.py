@@ -28,13 +28,15 @@ from .engine import SimUnavailable, available, import_mujoco
 from .model import STAIR_HALF_WIDTH_M, SimParams, build_xml, hip_positions, leg_kind, load, terrain_height
 from .run import run
 from .summary import summary_text
+from . import tables
 from .tables import Played, SimSourceError, played
-from .trace import Trace
+from .trace import AFTER, DURING, Trace
 from .video import VIDEO_FORMATS, Recorder
 from .video import render as render_frame
 
 __all__ = ["AFTER_SWITCH_S", "SIM_SCHEMA", "STAIR_HALF_WIDTH_M", "VIDEO_FORMATS", "SimParams", "SimSourceError",
-           "SimUnavailable", "Trace", "available", "build_xml", "import_mujoco", "simulate", "summary_text",
+           "SimUnavailable", "Trace", "available", "build_xml", "import_mujoco", "simulate", "simulate_plan",
+           "summary_text",
            "terrain_height"]
 
 SIM_SCHEMA = 1
@@ -102,6 +104,31 @@ def simulate(res: Result, name: str, *, duration: float | None = None, terrain: 
     if recorder is not None and video:
         out["video"] = recorder.write(video)
     return out
+
+
+def simulate_plan(res: Result, start: str, requests: list[tuple[float, str]], duration: float, *,
+                  params: SimParams | None = None) -> dict[str, Any]:
+    """Play gait `start` of the checked `res`, then request each (time s, gait) of `requests` in
+    turn, the player routing through the transitions `res` holds, for `duration` s on flat ground.
+
+    Returns the report's motion part (as `simulate`), with `switches`: the player's history,
+    as (time s, "gait" or "transition", name), and the angles during the transitions and after
+    the last. Raises as `simulate` does, and `gaitdsl.runtime.RouteError` for a request no
+    transition reaches."""
+    mujoco = import_mujoco()
+    p = params or SimParams()
+    lib, robots = tables.library(res)
+    if start not in lib.gaits:
+        raise ValueError(f"no gait {start!r} in the checked files")
+    robot = robots[start]
+    player = rt.Player(lib, start)
+    m = load(mujoco, robot, p, "flat", player.frame.position.copy())
+    trace = run(mujoco, m, player, p, "flat", duration, requests=requests)
+    return {"start": start, "requests": [list(r) for r in requests],
+            "switches": [[float(at), what, name] for at, what, name in player.history],
+            "model": {"legs": len(robot.legs), **asdict(p), "geometry": m.geometry},
+            **metrics.motion(trace, p, duration),
+            "during": metrics.angles(trace, trace.mode == DURING), "after": metrics.angles(trace, trace.mode == AFTER)}
 
 
 def _default_duration(what: Played, player: rt.Player, terrain: str, lead_s: float, after_s: float | None) -> float:

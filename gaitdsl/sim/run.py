@@ -41,10 +41,16 @@ def settle(mujoco: Any, m: Model, p: SimParams) -> None:
 
 
 def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, duration: float, *,
-        switch_to: str | None = None, lead_s: float = 1.0, recorder: Recorder | None = None) -> Trace:
-    """Settle, then play `duration` s; with `switch_to`, request that gait after `lead_s` s.
+        switch_to: str | None = None, lead_s: float = 1.0, recorder: Recorder | None = None,
+        requests: list[tuple[float, str]] | None = None) -> Trace:
+    """Settle, then play `duration` s; with `switch_to`, request that gait after `lead_s` s, or
+    each (time s, gait) of `requests` in turn (each after the previous switch has started).
 
     `recorder` (a `video.Recorder`) is offered every step."""
+    plan = list(requests or [])
+    if switch_to is not None:
+        plan.insert(0, (lead_s, switch_to))
+    plan.sort(key=lambda r: r[0])
     settle(mujoco, m, p)
     dt = p.timestep_s
     n = int(round(duration / dt))
@@ -57,10 +63,13 @@ def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, du
     step = m.max_speed * dt
     tr.x_start = float(m.data.xpos[m.torso][0])
     requested = False
+    last: str | None = None
     for k in range(n):
         t = k * dt
-        if switch_to is not None and not requested and t >= lead_s:
-            player.request(switch_to)
+        # the next request waits for the previous one's gait to be running
+        if plan and t >= plan[0][0] and not player.in_transition and player.gait == (last or player.gait):
+            last = plan.pop(0)[1]
+            player.request(last)
             requested = True
         f = player.step(dt)
         want = f.position.reshape(-1)

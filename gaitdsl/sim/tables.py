@@ -58,3 +58,22 @@ def _gait(res: Result, name: str) -> tuple[rt.Table, dict[str, Any]]:
     tab = rt.make_table("gait", {"name": name, "period_s": float(a.gait.period)}, t.grid, t.position,
                         t.velocity, t.contact, t.legs, t.joints)
     return tab, gait_report(a)
+
+
+def library(res: Result) -> tuple[rt.Library, dict[str, Robot]]:
+    """Every gait and transition of `res` as one runtime library (the player routes through its
+    transitions), and each declaration's robot; `SimSourceError` as for `played`."""
+    if blocking_errors(res, allow_invalid=True):
+        raise SimSourceError(res)
+    from ..timeline import transition_report
+
+    tabs = [_gait(res, name)[0] for name in res.gaits]
+    robots = {name: a.gait.robot for name, a in res.gaits.items()}
+    for name, ta in res.transitions.items():
+        t = table_of(res, name)
+        tabs.append(rt.make_table("transition", transition_report(ta), t.grid, t.position, t.velocity, t.contact,
+                                  t.legs, t.joints))
+        robots[name] = ta.transition.robot
+    lib = rt.Library(tabs)
+    lib.check()
+    return lib, robots
