@@ -83,13 +83,19 @@ def motion(tr: Trace, p: SimParams, duration: float) -> dict[str, Any]:
 
 def foot_slip(tr: Trace, sel: np.ndarray) -> dict[str, Any]:
     """The feet's mean horizontal speed while the table says they are in stance, over samples `sel`
-    (before any fall): all feet together, and per leg (None for a leg never in stance)."""
+    (before any fall): all feet together, per leg (None for a leg never in stance), and only
+    while touching; and the fraction of the table's stance the feet touched."""
     stance = tr.table_stance & sel[:, None]
+    touching = stance & tr.foot_touch
     speeds = tr.foot_speed
     per_leg = [float(speeds[stance[:, i], i].mean()) if stance[:, i].any() else None
                for i in range(speeds.shape[1])]
     return {"foot_slip_m_s": float(speeds[stance].mean()) if stance.any() else None,
-            "foot_slip_by_leg_m_s": per_leg}
+            "foot_slip_by_leg_m_s": per_leg,
+            # the same, only while the foot does touch: the slip proper, without feet in the air
+            "foot_slip_touching_m_s": float(speeds[touching].mean()) if touching.any() else None,
+            # of the time the table says stance, how much the feet did touch the ground
+            "stance_touch_fraction": float(touching.sum() / stance.sum()) if stance.any() else None}
 
 
 def stairs(tr: Trace, p: SimParams) -> dict[str, Any]:

@@ -79,7 +79,7 @@ def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, du
         mujoco.mj_step(m.model, m.data)
         _sample(tr, k, t + dt, m, p, terrain, want, f.position.shape[1])
         tr.table_stance[k] = f.contact.astype(bool)
-        _foot_speeds(mujoco, m, tr.foot_speed[k], jacp)
+        _foot_speeds(mujoco, m, tr.foot_speed[k], tr.foot_touch[k], jacp)
         if player.in_transition:
             tr.mode[k] = DURING
         else:
@@ -89,21 +89,25 @@ def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, du
     return tr
 
 
-def _foot_speeds(mujoco: Any, m: Model, out: np.ndarray, jacp: np.ndarray) -> None:
+def _foot_speeds(mujoco: Any, m: Model, out: np.ndarray, touch: np.ndarray, jacp: np.ndarray) -> None:
     """Each foot's horizontal speed at its ground point: where it touches the ground, else its
     lowest point (the toe, or the sphere's bottom), as a point moving with the leg."""
     data = m.data
-    point: dict[int, np.ndarray] = {}
+    point: dict[int, tuple[np.ndarray, int]] = {}
     for c in data.contact[:data.ncon]:
         g1, g2 = int(c.geom[0]), int(c.geom[1])
         if g1 in m.ground or g2 in m.ground:
-            leg = max(int(m.geom_leg[g1]), int(m.geom_leg[g2]))
+            g = g2 if g1 in m.ground else g1
+            leg = int(m.geom_leg[g])
             if leg >= 0 and leg not in point:
-                point[leg] = np.array(c.pos)
-    for leg, body in enumerate(m.foot_body):
-        at = point.get(leg)
-        if at is None:
-            at = data.xpos[body] + data.xmat[body].reshape(3, 3) @ m.foot_point[leg]
+                point[leg] = (np.array(c.pos), int(m.model.geom_bodyid[g]))
+    for leg, foot in enumerate(m.foot_body):
+        touching = point.get(leg)
+        touch[leg] = touching is not None
+        if touching is not None:
+            at, body = touching
+        else:
+            at, body = data.xpos[foot] + data.xmat[foot].reshape(3, 3) @ m.foot_point[leg], foot
         mujoco.mj_jac(m.model, data, jacp, None, at, body)
         v = jacp @ data.qvel
         out[leg] = math.hypot(v[0], v[1])

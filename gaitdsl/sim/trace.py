@@ -29,6 +29,7 @@ class Trace:
     joint_error: np.ndarray  # worst joint's |position - commanded|, rad (all joints)
     foot_speed: np.ndarray  # [sample, leg] horizontal speed of the foot's ground point, m/s
     table_stance: np.ndarray  # [sample, leg] bool: the player's table says the leg is in stance
+    foot_touch: np.ndarray  # [sample, leg] bool: the leg touches the ground
     mode: np.ndarray  # int8: BEFORE a requested switch, DURING it, AFTER it
     x_start: float = 0.0  # body x when the player started (after settling)
     first_step_contact_s: float | None = None  # first time anything touched a step (stairs)
@@ -40,6 +41,7 @@ class Trace:
         return cls(time=z(n), x=z(n), y=z(n), z=z(n), height=z(n), roll=z(n), pitch=z(n), yaw=z(n), tilt=z(n),
                    feet_down=z(n, dtype=bool), body_down=z(n, dtype=bool), hip_error=z(n),
                    joint_error=z(n), foot_speed=z((n, legs)), table_stance=z((n, legs), dtype=bool),
+                   foot_touch=z((n, legs), dtype=bool),
                    mode=z(n, dtype=np.int8))
 
     def __len__(self) -> int:
