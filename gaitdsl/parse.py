@@ -402,7 +402,7 @@ class _ToAst(Transformer_NonRecursive):
     def sim_word(self, meta: Meta, part: Token, word: Token) -> tuple[ast.SimEntry, ...]:
         return (ast.SimEntry(self._name(part), self._name(word), None, self._sp(meta)),)
 
-    def sim_decl(self, meta: Meta, *parts: tuple[ast.SimEntry, ...]) -> ast.SimDecl:
+    def sim_decl(self, meta: Meta, word: Token, *parts: tuple[ast.SimEntry, ...]) -> ast.SimDecl:
         return ast.SimDecl(tuple(e for p in parts for e in p), self._sp(meta))
 
     def robot_decl(self, meta: Meta, name: Token, *items: ast.RobotItem) -> ast.RobotDecl:
