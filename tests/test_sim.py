@@ -84,6 +84,34 @@ def test_tripod_walks_forward_at_a_plausible_speed(tripod):
     assert r["simulated"]["valid"] and r["model"]["body_mass_kg"] > 0
 
 
+def test_tripod_stride_matches_a_rolling_c():
+    """No MuJoCo needed: the tables' stride (0.17 m per radian of sweep) is what a rigid C rolling
+    without slip gives over the tripod's stance, so its missing speed is not the stride's
+    definition (docs/sim.md, "Why the tripod is slower than its tables")."""
+    from gaitdsl.sim import SimParams
+    from gaitdsl.sim.model import c_leg_advance
+
+    p = SimParams()
+    per_rad = c_leg_advance(p, -0.175 - 0.6981 / 2, -0.175 + 0.6981 / 2)
+    assert per_rad == pytest.approx(0.118677 / 0.6981, rel=0.03)
+    # and it is a real computation: a C bulging forward over the same angles vaults on its toe
+    assert c_leg_advance(SimParams(leg_bulge="forward"), -0.524, 0.174) != pytest.approx(per_rad, rel=0.03)
+
+
+@pytest.mark.sim
+def test_tripods_missing_speed_is_foot_slip(sim, tripod):
+    """The tripod's feet slide backward in stance at a good part of the speed it is missing, and
+    with a grippier floor it is no longer slower than its tables."""
+    r = tripod
+    missing = r["table_ground_speed_m_s"] - r["steady_speed_m_s"]
+    assert missing > 0.05
+    assert 0.5 * missing < r["foot_slip_touching_m_s"] < 3 * missing, (r["foot_slip_touching_m_s"], missing)
+    assert len(r["foot_slip_by_leg_m_s"]) == 6 and r["stance_touch_fraction"] < 0.9
+    grip = simulate(sim, "@rhex/tripod.gait", "tripod", duration=3.0, params=sim.SimParams(friction=3.0))
+    assert grip["foot_slip_touching_m_s"] < r["foot_slip_touching_m_s"]
+    assert grip["steady_speed_m_s"] > r["table_ground_speed_m_s"]
+
+
 @pytest.mark.sim
 def test_mixed_up_tripod_rolls_or_pitches_more(sim, tripod, write, gaitc):
     p = write("mixed.gait", MIXED)

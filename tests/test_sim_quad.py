@@ -126,7 +126,8 @@ def test_trot_moves_forward_at_a_plausible_speed_and_heading(trot):
 
 
 @pytest.mark.sim
-@pytest.mark.xfail(strict=True, reason=TROT_FALLS + "; the mixed-up trot falls as fast, so it cannot roll twice as much")
+@pytest.mark.xfail(strict=True,
+                   reason=TROT_FALLS + "; the mixed-up trot falls as fast, so it cannot roll twice as much")
 def test_mixed_up_trot_rolls_more_than_twice_the_trot(sim, trot, write, gaitc):
     p = write("mixed.gait", MIXED)
     chk = gaitc("check", "validity", p, env={"PYTHONPATH": str(ROOT)})

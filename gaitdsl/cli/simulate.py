@@ -28,7 +28,7 @@ def simulate_cmd(
                                          help="Record the run: OUT.gif, or OUT.mp4 where ffmpeg "
                                               "is installed (25 frames per simulated second)."),
 ) -> None:
-    """Play a gait or transition on a RHex-like MuJoCo model; report speed, roll, pitch, falls."""
+    """Play a gait or transition on a MuJoCo model of its robot; report speed, roll, pitch, falls, slip."""
 
     def body() -> int:
         return run(path, duration, terrain, name, json_, render, video)

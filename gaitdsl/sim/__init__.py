@@ -1,15 +1,17 @@
-"""A physics check in MuJoCo (optional extra `gaitdsl[sim]`): play a gait on a RHex-like model.
+"""A physics check in MuJoCo (optional extra `gaitdsl[sim]`): play a gait on a model of its robot.
 
 The stages, one module each:
 - `tables`: the gait or transition, from a checked `Result`, as runtime tables for the player;
-- `model`: the MuJoCo model built from the robot declaration (`SimParams`, the terrain);
-- `run`: the 1 kHz loop, the hips driven by `gaitdsl.runtime.Player`, recording a `Trace`;
+- `model`: the MuJoCo model built from the robot declaration (`SimParams`, the terrain): RHex's
+  C legs for one rotary joint per leg, `legged`'s thigh, shank and foot for a hip and a knee;
+- `run`: the 1 kHz loop, the joints driven by `gaitdsl.runtime.Player`, recording a `Trace`;
 - `trace`: the run as named arrays (time, body position, roll, pitch, yaw, tilt, contacts);
 - `metrics`: what the trace says (speed, roll/pitch, falls, flights, steps climbed);
 - `video`: a video of the run, a frame at its end.
 
-The numbers are "RHex-like", not identified from the robot: see `SimParams` (and
-docs/sim.md). What this checks is coarse and comparative: does the gait move the body
+The C legs' numbers are "RHex-like", not identified from the robot; a legged robot's links
+and masses are its `sim { … }` block's: see `SimParams`, `model.SimGeometry` and docs/sim.md.
+What this checks is coarse and comparative: does the gait move the body
 forward at about the speed the tables promise, does it keep the body level, does it fall.
 
 `simulate(res, name, ...)` returns a plain dict (the `gaitc simulate --json` document).
@@ -23,12 +25,11 @@ from typing import Any
 
 from .. import runtime as rt
 from ..api import Result
-from . import metrics
+from . import metrics, tables
 from .engine import SimUnavailable, available, import_mujoco
 from .model import STAIR_HALF_WIDTH_M, SimParams, build_xml, hip_positions, leg_kind, load, terrain_height
 from .run import run
 from .summary import summary_text
-from . import tables
 from .tables import Played, SimSourceError, played
 from .trace import AFTER, DURING, Trace
 from .video import VIDEO_FORMATS, Recorder

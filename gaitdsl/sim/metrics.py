@@ -84,9 +84,10 @@ def motion(tr: Trace, p: SimParams, duration: float) -> dict[str, Any]:
 def foot_slip(tr: Trace, sel: np.ndarray) -> dict[str, Any]:
     """The feet's mean horizontal speed while the table says they are in stance, over samples `sel`
     (before any fall): all feet together, per leg (None for a leg never in stance), and only
-    while touching; and the fraction of the table's stance the feet touched."""
+    while touching; and the fractions of the table's stance and of its flight the feet touched."""
     stance = tr.table_stance & sel[:, None]
     touching = stance & tr.foot_touch
+    flight = ~tr.table_stance & sel[:, None]
     speeds = tr.foot_speed
     per_leg = [float(speeds[stance[:, i], i].mean()) if stance[:, i].any() else None
                for i in range(speeds.shape[1])]
@@ -95,7 +96,9 @@ def foot_slip(tr: Trace, sel: np.ndarray) -> dict[str, Any]:
             # the same, only while the foot does touch: the slip proper, without feet in the air
             "foot_slip_touching_m_s": float(speeds[touching].mean()) if touching.any() else None,
             # of the time the table says stance, how much the feet did touch the ground
-            "stance_touch_fraction": float(touching.sum() / stance.sum()) if stance.any() else None}
+            "stance_touch_fraction": float(touching.sum() / stance.sum()) if stance.any() else None,
+            # of the time the table says flight, how much the feet touched the ground all the same
+            "flight_touch_fraction": float((flight & tr.foot_touch).sum() / flight.sum()) if flight.any() else None}
 
 
 def stairs(tr: Trace, p: SimParams) -> dict[str, Any]:

@@ -1,6 +1,7 @@
-"""The MuJoCo model: a RHex-like body built from a robot declaration, on flat ground or stairs.
+"""The MuJoCo model built from a robot declaration, on flat ground or stairs; here RHex's C legs.
 
-A box body; one position-controlled hip per declared leg, at the leg's declared `at (x, y)`,
+(Legs with a hip and a knee are `legged`'s; `load` builds either.) A box body; one
+position-controlled hip per declared leg, at the leg's declared `at (x, y)`,
 turning about the body's lateral axis; on each hip a C-shaped leg (a half circle from hip to
 toe, made of capsules) with a compliant passive joint half-way along it (a torsion spring and
 damper), so the leg gives under load like RHex's fibreglass legs. Only legs (and the body)
@@ -76,6 +77,20 @@ def leg_points(p: SimParams, n: int) -> np.ndarray:
     side = -1.0 if p.leg_bulge == "backward" else 1.0
     a = np.linspace(0.0, math.pi, n + 1)
     return np.stack([side * r * np.sin(a), np.zeros_like(a), -r + r * np.cos(a)], axis=1)
+
+
+def c_leg_advance(p: SimParams, q0: float, q1: float, samples: int = 400) -> float:
+    """How far a rigid C rolling without slip from hip angle `q0` to `q1` (rad) carries the hip,
+    per radian (m/rad): the arc rolled on the ground plus the hip's move over the contact point.
+    The tables' strides assume `leg_length_m` (docs/sim.md, "Why the tripod is slower")."""
+    pts = leg_points(p, 4000)
+    r = p.leg_length_m / 2
+    xs = []
+    for q in np.linspace(q0, q1, samples):
+        rot = _rot_y(float(q), pts)
+        i = int(np.argmin(rot[:, 2]))  # the lowest point of the C touches the ground
+        xs.append(r * math.pi * i / (len(pts) - 1) - rot[i, 0])
+    return float((xs[-1] - xs[0]) / (q1 - q0))
 
 
 def _rot_y(theta: float, pts: np.ndarray) -> np.ndarray:
@@ -260,7 +275,7 @@ def load(mujoco: Any, robot: Robot, p: SimParams, terrain: str, angles: np.ndarr
         sides = legged.knee_sides(hips, g)
         limits = [(j.lower, j.upper) if j.kind == "limited" and j.lower is not None and j.upper is not None
                   else None for j in joints]
-        xml = build_legged_xml(hips, g, limits, p, terrain,  # type: ignore[arg-type]
+        xml = build_legged_xml(hips, g, limits, p, terrain,
                                legged.start_height(g, sides, angles))
         ff = np.full(2 * n, p.joint_kv_nms_rad / p.joint_kp_nm_rad)
         geometry = {"legs": "hip_knee", "knee_sides": ["forward" if d > 0 else "backward" for d in sides],
