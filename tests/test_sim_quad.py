@@ -174,3 +174,26 @@ def test_cli_reports_foot_slip_for_the_quad(tmp_path):
     assert doc["foot_slip_m_s"] is not None and len(doc["foot_slip_by_leg_m_s"]) == 4
     text = run_gaitc("simulate", "@quad/stand.gait", "--duration", "0.3", env=ENV)
     assert text.returncode == 0 and "foot slip" in text.stdout
+
+
+
+def test_servo_set_points_are_slewed_at_max_speed_and_held_within_limits():
+    """No MuJoCo needed: the control law of gaitdsl.sim.run on two joints, one limited to
+    [0, 1] rad at 2 rad/s, one rotary without a max speed."""
+    import numpy as np
+
+    from gaitdsl.sim.model import Model
+    from gaitdsl.sim.run import set_points
+
+    inf = np.inf
+    m = Model(model=None, data=None, joint_qpos=[], torso=0, torso_geom=0, ground=set(), steps=set(),
+              kind="hip_knee", geom_leg=np.zeros(0, dtype=np.int64), foot_body=[], foot_point=np.zeros((0, 3)),
+              ctrl_lo=np.array([0.0, -inf]), ctrl_hi=np.array([1.0, inf]), max_speed=np.array([2.0, inf]),
+              feed_forward=np.array([0.02, 0.02]), geometry={})
+    held = np.array([0.5, 0.0])
+    held, ctrl = set_points(held, np.array([0.9, 5.0]), np.array([10.0, 3.0]), m, 0.001)
+    assert held == pytest.approx([0.502, 5.0])  # 2 rad/s x 1 ms; the rotary one jumps
+    assert ctrl == pytest.approx([0.502 + 0.02 * 2.0, 5.0 + 0.02 * 3.0])  # feed-forward capped at 2 rad/s
+    for _ in range(1000):
+        held, ctrl = set_points(held, np.array([3.0, 5.0]), np.array([0.0, 0.0]), m, 0.001)
+    assert held[0] == 1.0  # at the upper limit, not at 3

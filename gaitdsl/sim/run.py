@@ -60,7 +60,6 @@ def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, du
     # the servo's set point: the player's position, slewed at the joint's `max speed` and held
     # within its limits; velocity feed-forward likewise capped
     held = m.data.ctrl.copy()
-    step = m.max_speed * dt
     tr.x_start = float(m.data.xpos[m.torso][0])
     requested = False
     last: str | None = None
@@ -73,9 +72,7 @@ def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, du
             requested = True
         f = player.step(dt)
         want = f.position.reshape(-1)
-        held = np.clip(np.clip(want, held - step, held + step), m.ctrl_lo, m.ctrl_hi)
-        vel = np.clip(f.velocity.reshape(-1), -m.max_speed, m.max_speed)
-        m.data.ctrl[:] = held + m.feed_forward * vel
+        held, m.data.ctrl[:] = set_points(held, want, f.velocity.reshape(-1), m, dt)
         mujoco.mj_step(m.model, m.data)
         _sample(tr, k, t + dt, m, p, terrain, want, f.position.shape[1])
         tr.table_stance[k] = f.contact.astype(bool)
@@ -87,6 +84,16 @@ def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, du
         if recorder is not None:
             recorder.maybe_capture(k, m.data)
     return tr
+
+
+def set_points(held: np.ndarray, position: np.ndarray, velocity: np.ndarray, m: Model,
+               dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The servos' next (held position, control): the player's `position` approached from `held`
+    at most at each joint's `max speed`, within its limits; the control adds the velocity
+    feed-forward, the velocity capped at the same speed."""
+    step = m.max_speed * dt
+    nxt = np.clip(np.clip(position, held - step, held + step), m.ctrl_lo, m.ctrl_hi)
+    return nxt, nxt + m.feed_forward * np.clip(velocity, -m.max_speed, m.max_speed)
 
 
 def _foot_speeds(mujoco: Any, m: Model, out: np.ndarray, touch: np.ndarray, jacp: np.ndarray) -> None:
