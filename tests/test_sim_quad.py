@@ -197,3 +197,28 @@ def test_servo_set_points_are_slewed_at_max_speed_and_held_within_limits():
     for _ in range(1000):
         held, ctrl = set_points(held, np.array([3.0, 5.0]), np.array([0.0, 0.0]), m, 0.001)
     assert held[0] == 1.0  # at the upper limit, not at 3
+
+
+@pytest.mark.sim
+def test_a_robot_with_three_joints_is_refused_with_the_reason(sim, write):
+    p = write("r3.gait", """robot r3 {
+    leg 1 at (0.2, 0.1) m
+    leg 2 at (-0.2, -0.1) m
+    joint a limited(-1 rad, 1 rad)
+    joint b limited(0 rad, 2 rad)
+    joint c rotary
+    valid when always
+}
+gait g on r3 {
+    period 1 s
+    offset 0 0.5
+    duty 0.5
+    shape a = keyframes linear { stance 0: 0 rad }
+    shape b = keyframes linear { stance 0: 1 rad }
+    shape c = buehler(sweep 1 rad, center 0 rad)
+}
+""")
+    with pytest.raises(ValueError, match="a hip pitch then a knee"):
+        simulate(sim, p, "g", duration=0.1)
+    r = run_gaitc("simulate", p, env=ENV)
+    assert r.returncode == 1 and "c rotary" in r.stderr and "Traceback" not in r.stderr
