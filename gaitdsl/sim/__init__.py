@@ -1,15 +1,17 @@
-"""A physics check in MuJoCo (optional extra `gaitdsl[sim]`): play a gait on a RHex-like model.
+"""A physics check in MuJoCo (optional extra `gaitdsl[sim]`): play a gait on a model of its robot.
 
 The stages, one module each:
 - `tables`: the gait or transition, from a checked `Result`, as runtime tables for the player;
-- `model`: the MuJoCo model built from the robot declaration (`SimParams`, the terrain);
-- `run`: the 1 kHz loop, the hips driven by `gaitdsl.runtime.Player`, recording a `Trace`;
+- `model`: the MuJoCo model built from the robot declaration (`SimParams`, the terrain): RHex's
+  C legs for one rotary joint per leg, `legged`'s thigh, shank and foot for a hip and a knee;
+- `run`: the 1 kHz loop, the joints driven by `gaitdsl.runtime.Player`, recording a `Trace`;
 - `trace`: the run as named arrays (time, body position, roll, pitch, yaw, tilt, contacts);
 - `metrics`: what the trace says (speed, roll/pitch, falls, flights, steps climbed);
 - `video`: a video of the run, a frame at its end.
 
-The numbers are "RHex-like", not identified from the robot: see `SimParams` (and
-docs/sim.md). What this checks is coarse and comparative: does the gait move the body
+The C legs' numbers are "RHex-like", not identified from the robot; a legged robot's links
+and masses are its `sim { … }` block's: see `SimParams`, `model.SimGeometry` and docs/sim.md.
+What this checks is coarse and comparative: does the gait move the body
 forward at about the speed the tables promise, does it keep the body level, does it fall.
 
 `simulate(res, name, ...)` returns a plain dict (the `gaitc simulate --json` document).
@@ -23,18 +25,19 @@ from typing import Any
 
 from .. import runtime as rt
 from ..api import Result
-from . import metrics
+from . import metrics, tables
 from .engine import SimUnavailable, available, import_mujoco
-from .model import STAIR_HALF_WIDTH_M, SimParams, build_xml, hip_positions, load, terrain_height
+from .model import STAIR_HALF_WIDTH_M, SimParams, build_xml, hip_positions, leg_kind, load, terrain_height
 from .run import run
 from .summary import summary_text
 from .tables import Played, SimSourceError, played
-from .trace import Trace
+from .trace import AFTER, DURING, Trace
 from .video import VIDEO_FORMATS, Recorder
 from .video import render as render_frame
 
 __all__ = ["AFTER_SWITCH_S", "SIM_SCHEMA", "STAIR_HALF_WIDTH_M", "VIDEO_FORMATS", "SimParams", "SimSourceError",
-           "SimUnavailable", "Trace", "available", "build_xml", "import_mujoco", "simulate", "summary_text",
+           "SimUnavailable", "Trace", "available", "build_xml", "import_mujoco", "simulate", "simulate_plan",
+           "summary_text",
            "terrain_height"]
 
 SIM_SCHEMA = 1
@@ -65,6 +68,7 @@ def simulate(res: Result, name: str, *, duration: float | None = None, terrain: 
     # the terrain's own parameters: only where the stairs begin depends on what is simulated
     tp = replace(p, stair_start_m=p.stair_start_m if kind == "gait" else p.transition_stair_start_m)
     hips = hip_positions(what.robot)
+    leg_kind(what.robot)  # (a robot the model cannot build: ValueError before anything runs)
     player = rt.Player(what.library, what.start)
     if duration is None:
         duration = _default_duration(what, player, terrain, lead_s, after_s)
@@ -73,7 +77,7 @@ def simulate(res: Result, name: str, *, duration: float | None = None, terrain: 
     if video is not None and Path(video).suffix.lower() not in VIDEO_FORMATS:
         raise ValueError(f"--video must end in {' or '.join(VIDEO_FORMATS)}, not {Path(video).name!r}")
 
-    m = load(mujoco, hips, tp, terrain, player.frame.position[:, 0].copy())
+    m = load(mujoco, what.robot, tp, terrain, player.frame.position.copy())
     recorder = Recorder(mujoco, m.model, m.torso, video_fps, p.timestep_s) if video else None
     switch_to = what.report["to"] if kind == "transition" else None
     trace = run(mujoco, m, player, tp, terrain, duration, switch_to=switch_to, lead_s=lead_s, recorder=recorder)
@@ -81,7 +85,7 @@ def simulate(res: Result, name: str, *, duration: float | None = None, terrain: 
     out = {
         "gaitc_sim": SIM_SCHEMA,
         "simulated": _simulated(what.report, terrain, duration, p, mujoco.__version__),
-        "model": {"legs": len(hips), "hips_m": [list(h) for h in hips], **asdict(p)},
+        "model": {"legs": len(hips), "hips_m": [list(h) for h in hips], **asdict(p), "geometry": m.geometry},
         **metrics.motion(trace, p, duration),
     }
     if terrain == "stairs":
@@ -101,6 +105,31 @@ def simulate(res: Result, name: str, *, duration: float | None = None, terrain: 
     if recorder is not None and video:
         out["video"] = recorder.write(video)
     return out
+
+
+def simulate_plan(res: Result, start: str, requests: list[tuple[float, str]], duration: float, *,
+                  params: SimParams | None = None) -> dict[str, Any]:
+    """Play gait `start` of the checked `res`, then request each (time s, gait) of `requests` in
+    turn, the player routing through the transitions `res` holds, for `duration` s on flat ground.
+
+    Returns the report's motion part (as `simulate`), with `switches`: the player's history,
+    as (time s, "gait" or "transition", name), and the angles during the transitions and after
+    the last. Raises as `simulate` does, and `gaitdsl.runtime.RouteError` for a request no
+    transition reaches."""
+    mujoco = import_mujoco()
+    p = params or SimParams()
+    lib, robots = tables.library(res)
+    if start not in lib.gaits:
+        raise ValueError(f"no gait {start!r} in the checked files")
+    robot = robots[start]
+    player = rt.Player(lib, start)
+    m = load(mujoco, robot, p, "flat", player.frame.position.copy())
+    trace = run(mujoco, m, player, p, "flat", duration, requests=requests)
+    return {"start": start, "requests": [list(r) for r in requests],
+            "switches": [[float(at), what, name] for at, what, name in player.history],
+            "model": {"legs": len(robot.legs), **asdict(p), "geometry": m.geometry},
+            **metrics.motion(trace, p, duration),
+            "during": metrics.angles(trace, trace.mode == DURING), "after": metrics.angles(trace, trace.mode == AFTER)}
 
 
 def _default_duration(what: Played, player: rt.Player, terrain: str, lead_s: float, after_s: float | None) -> float:
