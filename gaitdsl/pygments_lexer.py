@@ -14,7 +14,8 @@ a robot but refers to one in a gait or transition.
 
 Token types: keywords `Keyword.*`; a unit after a number or a point `Keyword.Type`; numbers
 (`1/3` is one) `Number`; robots `Name.Class`; gaits, transitions and shapes `Name.Function`;
-joints and groups `Name.Variable`; leg ids `Name.Constant`; shape parameters `Name.Attribute`.
+joints and groups `Name.Variable`; leg ids `Name.Constant`; shape parameters and a `sim { … }`
+block's parts and properties `Name.Attribute`.
 """
 
 from __future__ import annotations
@@ -86,7 +87,16 @@ class GaitLexer(RegexLexer):
             (rf"\b(joint)(\s+)({_NAME})", bygroups(Keyword, Whitespace, Name.Variable)),
             (rf"\b(group)(\s+)({_NAME})(\s*)(=)", bygroups(Keyword, Whitespace, Name.Variable, Whitespace, Operator),
              "group"),
+            (r"\b(sim)(\s*)(\{)", bygroups(Keyword, Whitespace, Punctuation), "sim"),
             include("common"),
+        ],
+        "sim": [  # a robot's sim { … } block: parts and properties, numbers with units (kg too)
+            include("space"),
+            (r"\}", Punctuation, "#pop"),
+            (rf"(?<![A-Za-z0-9_.])({_NUM})([ \t]*)(kg)(?![A-Za-z0-9_/])", bygroups(Number, Whitespace, Keyword.Type)),
+            include("number"),
+            (_NAME, Name.Attribute),
+            (r"[(),]", Punctuation),
         ],
         "group": [
             (r"[ \t\f\r]+", Whitespace),

@@ -86,7 +86,9 @@ def _kinds(toks: list) -> Iterator[str]:
             yield "keyword"
         elif kind == "NUM" or (kind == "SLASH" and prev == "NUM"):
             yield "number"
-        elif kind == "UNIT":
+        elif kind == "SIM":  # a pattern terminal (it reserves no word), a keyword where it stands
+            yield "keyword"
+        elif kind in ("UNIT", "KG"):
             yield "unit"
         elif kind == "STRING":
             yield "string"
