@@ -231,10 +231,11 @@ WINDOWS_WITH_OFFSET_DUTY = ErrorCode(
     "Give a leg either its stance windows or its offset and duty, not both; a one-value `offset`/`duty` line "
     "for all legs applies only to the legs without windows.")
 WINDOWED_TRANSITION = ErrorCode(
-    'G345', 'transitions of gaits with several stance windows per leg are not supported yet', 'error',
+    'G345', 'transitions of gaits with several stance windows per leg (no longer emitted: they are supported)',
+    'error',
     'transition t on r { from skipping at 0 … }   # skipping has a leg with 2 windows',
-    'Transition between gaits whose legs each have one stance window (offset/duty); windowed gaits can be '
-    'checked, reported, plotted and compiled.')
+    'Nothing to do: transitions take every window end as a liftoff and every window start as a touchdown '
+    '(docs/language.md §8). The code stays registered because codes are never removed.')
 
 # ---- G4xx: transitions
 

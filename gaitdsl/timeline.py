@@ -53,34 +53,102 @@ def phase_at(phase0: Fraction, period: Fraction, t: Fraction) -> Fraction:
 def stance_pieces_in_time(g: Gait, leg: int, phase0: Fraction, period: Fraction,
                           lo: Fraction, hi: Fraction) -> list[tuple[Fraction, Fraction]]:
     """Leg `leg` of gait g, run at phase0 + t/period: its stance pieces inside [lo, hi)."""
-    return stance_in_time(g.offsets[leg], g.duties[leg], phase0, period, lo, hi)
+    ws = g.leg_windows(leg)
+    if len(ws) == 1:
+        return stance_in_time(g.offsets[leg], g.duties[leg], phase0, period, lo, hi)
+    return merge_pieces(p for w in ws for p in stance_in_time(w.start, w.length, phase0, period, lo, hi))
+
+
+def liftoff_phases(g: Gait, leg: int) -> list[Fraction]:
+    """The phases at which leg `leg` lifts off in g: every window's end (one for an
+    offset/duty leg, its offset + duty, not reduced mod 1)."""
+    ws = g.leg_windows(leg)
+    if len(ws) == 1:
+        return [g.offsets[leg] + g.duties[leg]]
+    return [w.start + w.length for w in ws]
+
+
+def touchdown_phases(g: Gait, leg: int) -> list[Fraction]:
+    """The phases at which leg `leg` touches down in g: every window's start."""
+    ws = g.leg_windows(leg)
+    return [g.offsets[leg]] if len(ws) == 1 else [w.start for w in ws]
+
+
+def flight_after(g: Gait, leg: int, k: int) -> Fraction:
+    """The leg's flight (a fraction of the cycle) after its window k, up to its next
+    touchdown: 1 − δ for an offset/duty leg."""
+    ws = g.leg_windows(leg)
+    if len(ws) == 1:
+        return 1 - g.duties[leg]
+    w, nxt = ws[k], ws[(k + 1) % len(ws)]
+    return (nxt.start - w.start - w.length) % 1
+
+
+def flight_before(g: Gait, leg: int, k: int) -> Fraction:
+    """The leg's flight (a fraction of the cycle) that precedes its window k: its nominal
+    flight into that touchdown (docs/language.md §8.1)."""
+    ws = g.leg_windows(leg)
+    return 1 - g.duties[leg] if len(ws) == 1 else flight_after(g, leg, (k - 1) % len(ws))
+
+
+def window_of(phases: list[Fraction], phase: Fraction) -> int:
+    """The index of the event phase (mod 1) nearest `phase` (0 with one)."""
+    if len(phases) == 1:
+        return 0
+    return min(range(len(phases)), key=lambda k: abs((phase - phases[k] + Fraction(1, 2)) % 1 - Fraction(1, 2)))
+
+
+def flight_u(g: Gait, leg: int, k: int, into: bool) -> tuple[float, float]:
+    """The local phases (the leg curve's u) of the leg's flight after window k (`into`
+    False) or before window k (`into` True): (δ, 1) for an offset/duty leg."""
+    ws = g.leg_windows(leg)
+    if len(ws) == 1:
+        return float(g.duties[leg]), 1.0
+    if into:
+        k = (k - 1) % len(ws)
+    origin = ws[0].start
+    lo = (ws[k].start - origin) % 1 + ws[k].length
+    hi = (ws[k + 1].start - origin) % 1 if k + 1 < len(ws) else Fraction(1)
+    return float(lo), float(hi)
 
 
 def _t(x: Fraction) -> str:
     return f"{float(x):.6g} s"
 
 
-def flight_floor(A: Gait, B: Gait, TA: Fraction, TB: Fraction, leg: int, kind: str = "flight") -> tuple[Fraction, str]:
+def flight_floor(A: Gait, B: Gait, TA: Fraction, TB: Fraction, leg: int, kind: str = "flight",
+                 fa: Fraction | None = None, fb: Fraction | None = None) -> tuple[Fraction, str]:
     """The shortest flight leg `leg` may make from A to B, apart from its joints' speed
     minimum (G409), and why (docs/language.md §8.1): its nominal flight in A when B holds it
-    down throughout or never lands it, and its nominal flight in B when A holds it down."""
+    down throughout or never lands it, and its nominal flight in B when A holds it down.
+    `fa` / `fb` are the nominal flights (fractions of a cycle) after the lifted window of A
+    and before the landing window of B (1 − δ by default)."""
     dA, dB = A.duties[leg], B.duties[leg]
+    fa = 1 - dA if fa is None else fa
+    fb = 1 - dB if fb is None else fb
     floor, whose = Fraction(0), ""
     if (dB == 1 or kind == "lift") and 0 < dA < 1:
-        floor, whose = (1 - dA) * TA, f"its nominal flight in {A.name!r}"
-    if dA == 1 and 0 < dB < 1 and (1 - dB) * TB > floor:
-        floor, whose = (1 - dB) * TB, f"its nominal flight in {B.name!r}, which it joins from standing"
+        floor, whose = fa * TA, f"its nominal flight in {A.name!r}"
+    if dA == 1 and 0 < dB < 1 and fb * TB > floor:
+        floor, whose = fb * TB, f"its nominal flight in {B.name!r}, which it joins from standing"
     return floor, whose
 
 
-def nearest_event(t: Fraction, phase0: Fraction, period: Fraction, event_phase: Fraction) -> Fraction:
-    """The instant closest to t at which phase0 + t/period ≡ event_phase (mod 1)."""
+def nearest_event(t: Fraction, phase0: Fraction, period: Fraction, event_phase: Fraction | list[Fraction]) -> Fraction:
+    """The instant closest to t at which phase0 + t/period ≡ event_phase (mod 1) (or any
+    of a list of event phases; the first of equally close ones)."""
+    if isinstance(event_phase, list):
+        return min((nearest_event(t, phase0, period, e) for e in event_phase), key=lambda x: abs(x - t))
     k = round(phase_at(phase0, period, t) - event_phase)
     return (event_phase + k - phase0) * period
 
 
 def in_gait_stance(g: Gait, leg: int, phase0: Fraction, period: Fraction, t: Fraction,
                    closed: bool = False) -> bool:
+    ws = g.leg_windows(leg)
+    if len(ws) > 1:
+        phase = phase_at(phase0, period, t)
+        return any((phase - w.start) % 1 < w.length or (closed and (phase - w.start) % 1 == w.length) for w in ws)
     u = (phase_at(phase0, period, t) - g.offsets[leg]) % 1
     return u <= g.duties[leg] if closed else u < g.duties[leg]
 
@@ -98,7 +166,8 @@ def gait_angles(a: GaitAnalysis, leg: int, joint: int, phase0: Fraction, period:
     u = np.clip(u, 0.0, np.nextafter(1.0, 0.0))
     theta, dtheta = a.curves[leg][joint].evaluate(u)
     if g.robot.joints[joint].kind == "rotary":
-        theta = theta + 2 * math.pi * cycles
+        # (a leg with k windows turns k times a cycle: its curve's slope is 2πk)
+        theta = theta + (2 * math.pi if len(g.leg_windows(leg)) == 1 else a.curves[leg][joint].slope) * cycles
     return theta, dtheta / float(period)
 
 
@@ -208,29 +277,39 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
                 continue
             # a leg A always holds down may lift off at any instant (§8.1); one A never
             # lands leaves A's flight at the start of its cycle (phase = its offset)
-            lift = t1 if dA == 1 else nearest_event(t1, a0, TA, A.offsets[i] + dA)
+            lifts = liftoff_phases(A, i)
+            lift = t1 if dA == 1 else nearest_event(t1, a0, TA, lifts)
             if abs(lift - t1) > MATCH_TOLERANCE:
                 ds.append(diag(codes.NOT_A_LIFTOFF,
                                f"leg {leg} lifts off at {float(t1):.6g} s, but in {A.name!r} it lifts off "
                                f"at {float(lift):.6g} s (nearest)", sw.span,
                                f"liftoffs of leg {leg} are {float(A.duties[i] * TA):.6g} s after its touchdowns, "
-                               f"every {float(TA):.6g} s"))
+                               f"every {float(TA):.6g} s" if len(lifts) == 1 else
+                               f"leg {leg} lifts off {len(lifts)} times a cycle in {A.name!r}, at the ends of its "
+                               f"stance windows (phases {', '.join(str(x % 1) for x in lifts)}), every "
+                               f"{float(TA):.6g} s"))
                 continue
             # a leg B always holds down may land at any instant; a lift joins B's flight at
             # the start of the leg's B cycle
-            td = t2 if dB == 1 else nearest_event(t2, b0, TB, B.offsets[i])
+            tds = touchdown_phases(B, i)
+            td = t2 if dB == 1 else nearest_event(t2, b0, TB, tds)
             if abs(td - t2) > MATCH_TOLERANCE:
                 ds.append(diag(codes.NOT_A_TOUCHDOWN,
                                f"leg {leg} touches down at {float(t2):.6g} s, but in {B.name!r} it touches "
                                f"down at {float(td):.6g} s (nearest)", sw.span,
-                               f"touchdowns of leg {leg} in {B.name!r} come every {float(TB):.6g} s"))
+                               f"touchdowns of leg {leg} in {B.name!r} come every {float(TB):.6g} s" if len(tds) == 1
+                               else f"leg {leg} touches down {len(tds)} times a cycle in {B.name!r}, at the starts "
+                               f"of its stance windows (phases {', '.join(str(x) for x in tds)}), every "
+                               f"{float(TB):.6g} s"))
                 continue
             if td < lift:
                 ds.append(diag(codes.TOUCHDOWN_BEFORE_LIFTOFF,
                                f"leg {leg} touches down ({float(td):.6g} s) before it lifts off "
                                f"({float(lift):.6g} s)", sw.span))
                 continue
-            floor, whose = flight_floor(A, B, TA, TB, i, sw.kind)
+            fa = flight_after(A, i, window_of(lifts, phase_at(a0, TA, lift)))
+            fb = flight_before(B, i, window_of(tds, phase_at(b0, TB, td)))
+            floor, whose = flight_floor(A, B, TA, TB, i, sw.kind, fa, fb)
             if td - lift < floor - MATCH_TOLERANCE:
                 ds.append(diag(codes.FLIGHT_TOO_SHORT,
                                f"leg {leg}'s flight lasts {float(td - lift):.6g} s, shorter than its floor "
@@ -296,14 +375,22 @@ def analyse_transition(t: Transition, gaits: dict[str, GaitAnalysis]) -> Transit
         _check_flight_joins(ta)
         _check_target_speed(ta)
     else:
-        ta.plans = [LegPlan(s, 0.0, 0.0, [], _ratio(B, TB, s)) for s in snapped]
+        ta.plans = [LegPlan(s, 0.0, 0.0, [], _ratio(B, b0, TB, s)) for s in snapped]
     return ta
 
 
-def _ratio(B: Gait, TB: Fraction, s: LegSwitch) -> float:
+def _windows_of(ta: TransitionAnalysis, s: LegSwitch) -> tuple[int, int]:
+    """The A window a flight lifts off from and the B window it lands in (0, 0 with one)."""
+    A, a0, TA, B, b0, TB = _a_b(ta)
+    return (window_of(liftoff_phases(A, s.leg), phase_at(a0, TA, s.start)),
+            window_of(touchdown_phases(B, s.leg), phase_at(b0, TB, s.end)))
+
+
+def _ratio(B: Gait, b0: Fraction, TB: Fraction, s: LegSwitch) -> float:
     if s.kind in ("pause", "lift") or B.duties[s.leg] == 0:
         return 1.0
-    nominal = (1 - B.duties[s.leg]) * TB
+    # a windowed leg's nominal flight is the one that precedes its landing window (§8)
+    nominal = flight_before(B, s.leg, window_of(touchdown_phases(B, s.leg), phase_at(b0, TB, s.end))) * TB
     if nominal <= 0:
         return 1.0
     return float(min(Fraction(1), (s.end - s.start) / nominal))
@@ -318,8 +405,12 @@ class FlightProfile:
     agree exactly on a flight's peak speed, which is `peak_rate / flight time`.
     """
 
-    def __init__(self, aA: GaitAnalysis, aB: GaitAnalysis, leg: int, joint: int):
-        self.da, self.db = float(aA.gait.duties[leg]), float(aB.gait.duties[leg])
+    def __init__(self, aA: GaitAnalysis, aB: GaitAnalysis, leg: int, joint: int, a_window: int = 0,
+                 b_window: int = 0):
+        # A's flight after its window `a_window`, B's before its window `b_window` (one
+        # window: u from δ to 1 in both)
+        self.da, self.ea = flight_u(aA.gait, leg, a_window, into=False)
+        self.db, self.eb = flight_u(aB.gait, leg, b_window, into=True)
         self.ca, self.cb = aA.curves[leg][joint], aB.curves[leg][joint]
         rotary = aA.gait.robot.joints[joint].kind == "rotary"
         a0 = self.ca.evaluate(np.array([self.da]))[0][0]
@@ -327,29 +418,31 @@ class FlightProfile:
         self.b_turn = 2 * math.pi * flight_turns(a0, b0) if rotary else 0.0
         self.a0 = a0
         # dθ/ds is smooth between the shapes' knots: sample densely and at every knot
-        knots = [(u - self.da) / (1 - self.da) for u in self.ca.starts if self.da < 1 and self.da <= u < 1]
-        knots += [(u - self.db) / (1 - self.db) for u in self.cb.starts if self.db < 1 and self.db <= u < 1]
+        da, ea, db, eb = self.da, self.ea, self.db, self.eb
+        knots = [(u - da) / (ea - da) for u in self.ca.starts if da < ea and da <= u < ea]
+        knots += [(u - db) / (eb - db) for u in self.cb.starts if db < eb and db <= u < eb]
         grid = np.unique(np.concatenate([np.linspace(0.0, 1.0, FLIGHT_SPEED_SAMPLES), np.clip(knots, 0, 1),
                                          np.clip(np.array(knots) - 1e-12, 0, 1)]))
         self.peak_rate = float(np.abs(self.evaluate(grid)[1]).max())
 
     def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """θ(s) (relative to A's curve at liftoff, unwrapped) and dθ/ds."""
-        ua = self.da + s * (1 - self.da)
-        ub = self.db + s * (1 - self.db)
+        ua = self.da + s * (self.ea - self.da)
+        ub = self.db + s * (self.eb - self.db)
         a, da = self.ca.evaluate(ua)
         b, db = self.cb.evaluate(ub)
         b = b + self.b_turn
         theta = (1 - s) * a + s * b
-        dtheta = b - a + (1 - s) * da * (1 - self.da) + s * db * (1 - self.db)
+        dtheta = b - a + (1 - s) * da * (self.ea - self.da) + s * db * (self.eb - self.db)
         return theta, dtheta
 
 
 def _plan(ta: TransitionAnalysis, s: LegSwitch) -> LegPlan:
     A, a0, TA, B, b0, TB = _a_b(ta)
     i = s.leg
-    fa = float((1 - A.duties[i]) * TA)
-    fb = float((1 - B.duties[i]) * TB)
+    ka, kb = _windows_of(ta, s)
+    fa = float(flight_after(A, i, ka) * TA)
+    fb = float(flight_before(B, i, kb) * TB)
     shifts: list[float] = []
     offsets: list[float] = []
     profiles: list[FlightProfile | None] = []
@@ -358,7 +451,7 @@ def _plan(ta: TransitionAnalysis, s: LegSwitch) -> LegPlan:
         th_b = gait_angles(ta.target, i, j, b0, TB, np.array([float(s.end)]))[0][0]
         rotary = joint.kind == "rotary"
         if s.kind != "pause":
-            prof = FlightProfile(ta.source, ta.target, i, j)
+            prof = FlightProfile(ta.source, ta.target, i, j, ka, kb)
             # the profile is in A's curve coordinates; `offset` moves it to the table's turns
             offset = 2 * math.pi * round((held - prof.a0) / (2 * math.pi)) if rotary else 0.0
             end = prof.evaluate(np.array([1.0]))[0][0] + offset
@@ -369,7 +462,7 @@ def _plan(ta: TransitionAnalysis, s: LegSwitch) -> LegPlan:
             profiles.append(None)
             offsets.append(0.0)
         shifts.append(2 * math.pi * round((end - th_b) / (2 * math.pi)) if rotary else 0.0)
-    plan = LegPlan(s, fa, fb, shifts, _ratio(B, TB, s))
+    plan = LegPlan(s, fa, fb, shifts, _ratio(B, b0, TB, s))
     plan.profiles, plan.offsets = profiles, offsets
     return plan
 
@@ -525,6 +618,13 @@ def sample_transition(ta: TransitionAnalysis, times: np.ndarray):
 
 def _contacts_float(g: Gait, leg: int, phase0: Fraction, period: Fraction, times: np.ndarray) -> np.ndarray:
     """Contacts for plotting at float times (tables use the exact version)."""
+    ws = g.leg_windows(leg)
+    if len(ws) > 1:
+        phi = float(phase0) + times / float(period)
+        down = np.zeros(len(times), dtype=bool)
+        for w in ws:
+            down |= np.mod(phi - float(w.start), 1.0) < float(w.length)
+        return down.astype(np.uint8)
     u = np.mod(float(phase0) + times / float(period) - float(g.offsets[leg]), 1.0)
     return (u < float(g.duties[leg])).astype(np.uint8)
 

@@ -38,6 +38,7 @@ SEVERITY = {"E": "error", "W": "warning"}
 # its checker lands (the coverage test then demands a corpus file for it).
 NOT_REACHABLE_YET = {
     "G412": "raised by `gaitc transition` when its search finds nothing, not by a source file",
+    "G345": "no longer emitted: transitions take gaits with several stance windows per leg (issue 14)",
 }
 # Codes covered by the generated-input tests below rather than by a corpus file.
 GENERATED = {"G501": "test_g501_file_too_large", "G503": "test_g503_imports_nested_too_deeply"}

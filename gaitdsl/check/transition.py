@@ -83,13 +83,6 @@ def _gait(ctx: Context, line: ast.GaitAt | None, robot: Robot, key: str) -> Gait
                     f"gait {g.name!r} is on robot {g.robot.name!r}, not {robot.name!r}", name.span,
                     "a transition joins two gaits of the same robot")
         return None
-    if g is not None and g.several_windows:
-        ctx.col.add(codes.WINDOWED_TRANSITION,
-                    f"gait {g.name!r} has a leg with several stance windows; transitions from or to such a gait "
-                    "are not supported yet", name.span,
-                    "transition between gaits whose legs each have one stance window (offset and duty); "
-                    "windowed gaits can be checked, reported, plotted and compiled")
-        return None
     return g
 
 

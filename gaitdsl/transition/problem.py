@@ -19,7 +19,7 @@ import numpy as np
 from ..analysis import GaitAnalysis
 from ..model import Gait, Robot
 from ..rules import AllOf, AnyOf, Compare, Evaluator, Not, Rule
-from ..timeline import FlightProfile
+from ..timeline import FlightProfile, flight_after, flight_before
 
 if TYPE_CHECKING:
     from ..shapes import Curve
@@ -58,7 +58,9 @@ class DifferentRobots(NoTransition):
 
 
 class WindowedGait(NoTransition):
-    """A or B has a leg with several stance windows, which the search does not take yet (G345)."""
+    """A or B has a leg with several stance windows where the search cannot take it (G345).
+    Not raised since transitions take every window end (docs/language.md §8); kept so that
+    callers that catch it keep working."""
 
     def __init__(self, gait: Gait):
         super().__init__(f"gait {gait.name!r} has a leg with several stance windows, and transitions of such "
@@ -158,11 +160,15 @@ def _compute_min_flight_times(aA: GaitAnalysis, aB: GaitAnalysis, TB: Fraction) 
     out = []
     for i in range(len(robot.legs)):
         need = Fraction(0)
+        # a leg with several windows: the largest over its (A window, B window) pairs, so
+        # that every flight the search makes keeps the joints' limits (docs/language.md §8)
+        pairs = [(ka, kb) for ka in range(len(aA.gait.leg_windows(i))) for kb in range(len(aB.gait.leg_windows(i)))]
         for j, joint in enumerate(robot.joints):
             if joint.max_speed is None or not aA.curves or not aB.curves:
                 continue
-            prof = FlightProfile(aA, aB, i, j)
-            need = max(need, Fraction(prof.peak_rate) / Fraction(joint.max_speed) * Fraction(1 + 2e-9))
+            for ka, kb in pairs:
+                prof = FlightProfile(aA, aB, i, j, ka, kb)
+                need = max(need, Fraction(prof.peak_rate) / Fraction(joint.max_speed) * Fraction(1 + 2e-9))
         out.append(need)
     return out
 
@@ -314,6 +320,11 @@ class _Problem:
                     if n <= LUT_LEGS else None)
         dA, dB = A.duties, B.duties
         lift_phase = [(o + d) % 1 for o, d in zip(A.offsets, A.duties, strict=True)]
+        # legs with several stance windows in A or B (docs/language.md §4.1): they switch by
+        # flights from any window end of A to any window start of B, not in stance
+        self.windowed = [len(A.leg_windows(i)) > 1 or len(B.leg_windows(i)) > 1 for i in range(n)]
+        wA = [A.leg_windows(i) for i in range(n)]
+        wB = [B.leg_windows(i) for i in range(n)]
         # how each leg leaves A and enters B (§8.1)
         self.lift_mode, self.land_mode = [], []
         self.stand = [False] * n
@@ -349,7 +360,7 @@ class _Problem:
         if joints and have_curves:
             kinds = [j.kind for j in joints]
             for i in range(n):
-                if self.stand[i] or dA[i] == 0 or dB[i] == 0:
+                if self.stand[i] or dA[i] == 0 or dB[i] == 0 or self.windowed[i]:
                     continue
                 if dA[i] == 1 and self.lift_mode[i] == "join":
                     self.stay_u[i].extend(_held_phases(aB, i, _stance_angles(aA, i), kinds))
@@ -373,6 +384,9 @@ class _Problem:
         for i in range(n):
             for x in (A.offsets[i] * TA, A.duties[i] * TA, B.offsets[i] * TB, B.duties[i] * TB):
                 dens.append(x.denominator)
+            if self.windowed[i]:
+                for ws, T in ((wA[i], TA), (wB[i], TB)):
+                    dens.extend(x.denominator for w in ws for x in (w.start * T, w.length * T))
             if self.allow_pause:  # lasting pauses end exactly where B's stance meets the angle
                 for _, u in self.pause_u[i]:
                     dens.append((u * TB).denominator)
@@ -393,9 +407,17 @@ class _Problem:
         self.horizon = tick((K + 2) * TA) + 2 * self.tB
         self.big = 4 * (self.horizon + 3 * self.tB + self.window) + 4  # beyond every instant (LegOption.stand)
         self.min_flight = [math.ceil(x * Q) for x in _min_flight_times(aA, aB, TB)]
-        # nominal flights in B, for the ratio: none for a leg B always or never holds down
+        # nominal flights in B, for the ratio: none for a leg B always or never holds down;
+        # a windowed leg has one per B window, the flight that precedes it
         self.nominal_b = [tick((1 - d) * TB) if 0 < d < 1 else 0 for d in dB]
         nominal_a = [tick((1 - d) * TA) if 0 < d < 1 else 0 for d in dA]
+        self.b_nominals = [[tick(flight_before(B, i, k) * TB) for k in range(len(wB[i]))] if 0 < dB[i] < 1
+                           else [self.nominal_b[i]] for i in range(n)]
+        a_nominals = [[tick(flight_after(A, i, k) * TA) for k in range(len(wA[i]))] if 0 < dA[i] < 1
+                      else [nominal_a[i]] for i in range(n)]
+        # (a windowed leg's floor takes its longest nominal flight, where the floor is one)
+        self.nominal_b = [max(x) for x in self.b_nominals]
+        nominal_a = [max(x) for x in a_nominals]
         self.floor = []
         for i in range(n):
             # a leg already up (A never lands it) or lifting into B's flight is never a
@@ -410,18 +432,31 @@ class _Problem:
         # ratios are integers over L, the lcm of the nominal flights, so comparing them is
         # integer comparison; Fraction(r, L) only in results
         L = 1
-        for nb in self.nominal_b:
-            if nb > 0:
-                L = _lcm(L, nb)
+        for nbs in self.b_nominals:
+            for nb in nbs:
+                if nb > 0:
+                    L = _lcm(L, nb)
         self.L = L
         self.ratio_scale = [L // nb if nb > 0 else 0 for nb in self.nominal_b]
-        self.liftoffs = [[tick((lift_phase[i] + k) * TA) for k in range(K)] if self.lift_mode[i] == "fixed" else []
-                         for i in range(n)]
+        self.liftoffs = [([tick((lift_phase[i] + k) * TA) for k in range(K)] if not self.windowed[i] else
+                          sorted(tick(((w.start + w.length) % 1 + k) * TA) for w in wA[i] for k in range(K)))
+                         if self.lift_mode[i] == "fixed" else [] for i in range(n)]
         span_lo, span_hi = -2 * self.tB, self.horizon + 2 * self.tB
-        self.a_pieces = [self._pieces(A.offsets[i], A.duties[i], self.tA, 0, self.horizon) for i in range(n)]
-        self.b_pieces0 = [self._pieces(B.offsets[i], B.duties[i], self.tB, span_lo, span_hi) for i in range(n)]
-        self.b_touch0 = [[tick((B.offsets[i] % 1 + k) * TB) for k in range(-2, (span_hi // max(self.tB, 1)) + 3)]
-                         for i in range(n)]
+        self.a_pieces = [self._leg_pieces(A, i, self.tA, 0, self.horizon) for i in range(n)]
+        self.b_pieces0 = [self._leg_pieces(B, i, self.tB, span_lo, span_hi) for i in range(n)]
+        cycles = range(-2, (span_hi // max(self.tB, 1)) + 3)
+        self.b_touch0 = [[tick((B.offsets[i] % 1 + k) * TB) for k in cycles] if not self.windowed[i] else
+                         sorted(tick((w.start % 1 + k) * TB) for w in wB[i] for k in cycles) for i in range(n)]
+        # a windowed leg's touchdowns, parallel to `b_touch0`: (nominal flight, ratio scale)
+        # of the window each lands in; None for a leg with one window in B
+        self.b_touch_nominal: list[list[tuple[int, int]] | None] = []
+        for i in range(n):
+            if len(wB[i]) == 1:
+                self.b_touch_nominal.append(None)
+                continue
+            by_start = {w.start % 1: nb for w, nb in zip(wB[i], self.b_nominals[i], strict=True)}
+            noms = [by_start[Fraction(t, Q) / TB % 1] for t in self.b_touch0[i]]
+            self.b_touch_nominal.append([(nb, L // nb if nb > 0 else 0) for nb in noms])
         self.pause_starts = [[(tick(ph * TA) + k * self.tA, round(u * TB * Q)) for ph, u in self.pause_u[i]
                               for k in range(K)] for i in range(n)]
         self.stay_ticks = [[round(u * TB * Q) for u in self.stay_u[i]] for i in range(n)]
@@ -432,8 +467,8 @@ class _Problem:
         self.b_stance = [(round((B.offsets[i] % 1) * TB * Q), round(B.duties[i] * TB * Q)) for i in range(n)]
         # per leg, what `_options` reads for every shift
         self.leg_facts = [(self.stand[i], self.floor[i], self.land_mode[i], self.lift_mode[i] == "join",
-                           self.b_touch0[i], self.liftoffs[i], self.ratio_scale[i], self.nominal_b[i])
-                          for i in range(n)]
+                           self.b_touch0[i], self.liftoffs[i], self.ratio_scale[i], self.nominal_b[i],
+                           self.b_touch_nominal[i]) for i in range(n)]
         # where pauses cannot last, a pause from t1 exists only at the shifts (mod T_B) that
         # bring B's stance to the held angle exactly at t1: shift -> leg -> [t1]
         self.zero_runs = [[(tick(ph * TA) + k * self.tA, math.ceil(lo * TB * Q), math.floor(hi * TB * Q))
@@ -451,6 +486,19 @@ class _Problem:
         self.special = any(self.stand) or any(m != "fixed" for m in self.lift_mode) or any(
             m not in ("touchdown",) for m in self.land_mode) or any(self.contact_switch) or any(self.stay_u) or any(
             self.land_u)
+
+    def _leg_pieces(self, g: Gait, leg: int, period: int, lo: int, hi: int) -> list[tuple[int, int]]:
+        """Leg `leg`'s stance pieces in g, in ticks inside [lo, hi): every window's."""
+        ws = g.leg_windows(leg)
+        if len(ws) == 1:
+            return self._pieces(g.offsets[leg], g.duties[leg], period, lo, hi)
+        out: list[tuple[int, int]] = []
+        for a, b in sorted(x for w in ws for x in self._pieces(w.start, w.length, period, lo, hi)):
+            if out and a <= out[-1][1]:
+                out[-1] = (out[-1][0], max(out[-1][1], b))
+            else:
+                out.append((a, b))
+        return out
 
     def _pieces(self, offset: Fraction, duty: Fraction, period: int, lo: int, hi: int) -> list[tuple[int, int]]:
         if duty <= 0:
@@ -527,6 +575,10 @@ class _Problem:
         for i in range(self.n):
             td = int((B.offsets[i] % 1) * TB * Q)
             bi = {td, int(((B.offsets[i] + B.duties[i]) % 1) * TB * Q)}
+            if self.windowed[i]:
+                bi |= {int(x * TB * Q) for w in B.leg_windows(i) for x in (w.start % 1, w.end % 1)}
+                bi |= {(int((w.start % 1) * TB * Q) - self.floor[i]) % tB
+                       for w in B.leg_windows(i)} if self.lift_mode[i] == "join" else set()
             if self.allow_pause:  # (pauses that cannot last exist only at their own candidates)
                 bi |= {(td + int(u * TB * Q)) % tB for _, u in self.pause_u[i]}  # pause ends
             bi |= {(td + u) % tB for u in self.stay_ticks[i]}
@@ -555,9 +607,15 @@ class _Problem:
                         add((t - b) % tB, t)
         for i in range(self.n):
             td = int((B.offsets[i] % 1) * TB * Q)
+            # (a windowed leg: every B window's touchdown with the flight that precedes it)
+            tds = [(int((w.start % 1) * TB * Q), nb) for w, nb in zip(B.leg_windows(i), self.b_nominals[i],
+                                                                       strict=True)] if self.windowed[i] else []
             for t1 in self.liftoffs[i]:
                 add((t1 + self.nominal_b[i] - td) % tB, t1)
                 add((t1 + self.floor[i] - td) % tB, t1)
+                for tdw, nb in tds:
+                    add((t1 + nb - tdw) % tB, t1)
+                    add((t1 + self.floor[i] - tdw) % tB, t1)
             for t1, lo, hi in self.zero_runs[i]:
                 for x in (t1 - lo - td, t1 - hi - td):
                     for d in (-1, 0, 1):
@@ -607,7 +665,7 @@ def _options(p: _Problem, shift: int) -> list[list[LegOption]]:  # noqa: C901
     W = p.window
     bisect_left = bisect.bisect_left
     zero = p.zero_pauses.get(shift % p.tB, {}) if not p.allow_pause else None
-    for i, (stand, floor, land, join, touch, liftoffs, ratio_scale, nominal) in enumerate(p.leg_facts):
+    for i, (stand, floor, land, join, touch, liftoffs, ratio_scale, nominal, noms) in enumerate(p.leg_facts):
         if stand:
             out.append([LegOption(p.big, -p.big, L, True, False, True)])
             continue
@@ -620,6 +678,16 @@ def _options(p: _Problem, shift: int) -> list[list[LegOption]]:  # noqa: C901
             if land == "lift":
                 if k < len(touch):
                     opts.append(LegOption(t1, touch[k] + shift, L, False, True))
+                continue
+            if noms is not None:  # several B windows: each touchdown's own nominal flight
+                while k < len(touch):
+                    t2 = touch[k] + shift
+                    nb, scale = noms[k]
+                    r = L if nb <= 0 or t2 - t1 >= nb else (t2 - t1) * scale
+                    opts.append(_new(LegOption, (t1, t2, r, False, False, False)))
+                    if r >= L:
+                        break
+                    k += 1
                 continue
             while k < len(touch):
                 t2 = touch[k] + shift

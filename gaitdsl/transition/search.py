@@ -18,7 +18,6 @@ from .problem import (
     LegOption,
     NoTransition,
     Option,
-    WindowedGait,
     _min_flight_times,
     _options,
     _Problem,
@@ -174,9 +173,6 @@ def best_transition(aA: GaitAnalysis, aB: GaitAnalysis, *, speed_match: bool = T
                     order: list[list[int]] | None = None, rule: Rule | None = None) -> Found:
     """The searched transition or an instant switch at a shared configuration (§5.5),
     whichever is better by (ratio, shortest duration); an instant switch wins ties."""
-    for g in (aA.gait, aB.gait):
-        if g.several_windows:
-            raise WindowedGait(g)
     candidates: list[Found] = []
     failure: NoTransition | None = None
     try:

@@ -31,6 +31,8 @@ def simple_switches(aA: GaitAnalysis, aB: GaitAnalysis, samples: int = 4096) -> 
         return []
     if A.duties != B.duties:
         return []
+    if A.several_windows or B.several_windows:  # (instant switches are searched for one-window legs only: §8)
+        return []
     shifts = {(b - a) % 1 for a, b in zip(A.offsets, B.offsets, strict=True)}
     if len(shifts) != 1:
         return []
