@@ -92,3 +92,22 @@ def test_gaits_readme_lists_every_gait(gaits_only):
         row = next((line for line in text.splitlines() if line.startswith(f"| `{name}` ")), None)
         assert row is not None, name
         assert a.stance.class_name in row
+
+
+QUAD_TRANSITIONS = ROOT / "gaits" / "quad" / "transitions"
+
+
+def test_quad_transitions_are_committed_and_all_check():
+    """Every ordered pair of @quad (`gaitc transition --all @quad --include-dynamic`), including
+    to and from lindyhop (4 stance windows per leg) and skipping (2), checks valid."""
+    gaits = [p.stem for p in (ROOT / "gaits" / "quad").glob("*.gait") if p.stem != "quad"]
+    files = sorted(QUAD_TRANSITIONS.glob("*.gait"))
+    assert {p.stem for p in files} == {f"{a}_to_{b}" for a in gaits for b in gaits if a != b}
+    res = gaitdsl.check([str(QUAD_TRANSITIONS)])
+    assert not res.errors, [d.message for d in res.errors][:5]
+    assert len(res.transitions) == len(files)
+    assert all(ta.ok and ta.stance.valid for ta in res.transitions.values())
+    windowed = [ta for ta in res.transitions.values()
+                if ta.transition.source_gait.several_windows or ta.transition.target_gait.several_windows]
+    assert len(windowed) == 2 * 2 * 11 + 2
+    assert (QUAD_TRANSITIONS / "SUMMARY.md").exists()

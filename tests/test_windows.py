@@ -326,14 +326,15 @@ def test_plot_shades_every_window():
 
 # ----------------------------------------------------------------- transitions
 
-def test_transition_search_refuses_a_windowed_gait(tmp_path):
+def test_transition_search_takes_a_windowed_gait(tmp_path):
+    """(Refused with G345 before transitions took every window end: tests/test_windows_transitions.py.)"""
     out = tmp_path / "t.gait"
     p = run_gaitc("transition", DATA / "crawl2.gait", DATA / "crawl2.gait", "--from", "crawl2", "--to", "crawl",
                   "-o", out)
-    assert p.returncode == 1
-    assert "G345" in p.stderr and "not supported yet" in p.stderr
-    assert "crawl2.gait:5:6" in p.stderr  # at the windowed gait's name
-    assert not out.exists()
+    assert p.returncode == 0, p.stderr
+    assert "G345" not in p.stderr
+    q = run_gaitc("check", "validity", out)
+    assert q.returncode == 0 and ": valid" in q.stdout
 
 
 def test_one_window_per_leg_is_the_offset_duty_form(write):
@@ -352,13 +353,16 @@ def test_one_window_per_leg_is_the_offset_duty_form(write):
     assert not ga.gait.several_windows
 
 
-def test_transition_all_names_the_windowed_gait_in_the_summary(tmp_path):
+def test_transition_all_writes_the_windowed_gait_s_pairs(tmp_path):
+    """(Its rows said "not supported yet" (G345) before transitions took every window end.)"""
     p = run_gaitc("transition", "--all", DATA, "-o", tmp_path)
+    assert p.returncode == 0, p.stderr
     summary = (tmp_path / "SUMMARY.md").read_text(encoding="utf-8")
     rows = [line for line in summary.splitlines() if line.startswith("| crawl")]
-    assert len(rows) == 2 and all("several stance windows" in r and "not supported yet" in r for r in rows)
-    assert not list(tmp_path.glob("*.gait"))
-    assert p.returncode == 0, p.stderr  # (as for any pair without a transition in --all)
+    assert len(rows) == 2 and not any("not supported yet" in r for r in rows)
+    assert {f.stem for f in tmp_path.glob("*.gait")} == {"crawl_to_crawl2", "crawl2_to_crawl"}
+    q = run_gaitc("check", "validity", tmp_path)
+    assert q.returncode == 0 and q.stdout.count(": valid") == 2
 
 
 @pytest.mark.parametrize("interp", ["linear", "cubic"])
