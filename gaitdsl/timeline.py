@@ -5,7 +5,9 @@ b₀ + t/T_B. Leg i follows A until t₁, then either recirculates (`flight`, to
 t₂ in B's configuration) or holds still in stance (`pause`), and follows B from t₂ on.
 Its stance set is therefore A's stance on [0, t₁), stance on [t₁, t₂) for a pause, and B's
 stance from t₂: exact half-open pieces in rational seconds, swept like a gait's
-(`gaitdsl.stance.sweep`). Nothing about validity is sampled.
+(`gaitdsl.stance.sweep`). Nothing about validity is sampled. A leg with several stance
+windows lifts off at any window's end and touches down at any window's start
+(docs/language.md §8.5).
 
 A retimed flight blends the two gaits' own flights: with s ∈ [0, 1] the flight fraction,
 θ(s) = (1 − s)·θ_A(t₁ + s F_A) + s·θ_B(t₂ − (1 − s) F_B) (F = each gait's nominal flight

@@ -3,8 +3,10 @@
 It is deliberately naive and is not used by gaitc itself. It tries shifts on a 12-point
 grid, every leg's liftoff in each of A's first K cycles (every window end, for a leg with
 several stance windows), and the first or second touchdown in B after it (at any window
-start; the ratio then compares with the flight that precedes that window, §8). Validity comes from exact stance pieces (`stance.sweep` with the robot's
-rule), so what it finds is valid. It is 4ⁿ combinations per shift, for small robots only.
+start; the ratio then compares with the flight that precedes that window,
+docs/language.md §8.5). Validity comes from exact stance pieces (`stance.sweep` with the
+robot's rule), so what it finds is valid. It is 4ⁿ combinations per shift (more with
+windows), for small robots only.
 """
 
 from __future__ import annotations
