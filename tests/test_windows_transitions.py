@@ -38,9 +38,11 @@ def _recheck(found, name: str, imports: list[str], tmp_path: Path):
     return recheck(text, tmp_path / f"{name}.gait")
 
 
-def _contact(g, leg: int, phase: F) -> bool:
-    """Leg `leg` of g down at `phase`, straight from its windows (not the checker's code)."""
-    return any((phase - w.start) % 1 < w.length for w in g.leg_windows(leg))
+def _contact(g, leg: int, phase: F, closed: bool = False) -> bool:
+    """Leg `leg` of g down at `phase`, straight from its windows (not the checker's code);
+    `closed`: also at a window's end (a leg switches in stance up to its liftoff)."""
+    return any((phase - w.start) % 1 < w.length or closed and (phase - w.start) % 1 == w.length
+               for w in g.leg_windows(leg))
 
 
 def _assert_exact(ta: TransitionAnalysis) -> None:
@@ -92,6 +94,23 @@ def test_windowed_pairs_are_found_and_recheck_valid(w4, tmp_path, a, b):
     assert F(ta.ratio).limit_denominator(10**6) == found.ratio.limit_denominator(10**6)
     _assert_exact(ta)
     _assert_at_window_events(ta)
+
+
+@pytest.mark.parametrize("a,b", [("skip2", "hop2"), ("hop2", "walk"), ("trot", "skip2")])
+def test_contact_schedules_switch_windowed_legs_in_stance(tmp_path, a, b):
+    """On a robot without joints (c4.gait: w4's stances) windowed legs switch where both
+    gaits hold them down (docs/language.md §8.1), and the re-check agrees exactly."""
+    res = gaitdsl.check([str(DATA / "c4.gait")])
+    found = best_transition(res.gaits[a], res.gaits[b], max_cycles=2)
+    checked = _recheck(found, f"{a}_to_{b}", [str(DATA / "c4.gait")], tmp_path)
+    assert not checked.errors, [d.message for d in checked.errors]
+    ta = checked.transitions[f"{a}_to_{b}"]
+    assert ta.ok and ta.stance.valid and found.ratio == 1
+    for s in ta.switches:  # in stance in both gaits at the switch
+        t = ta.transition
+        assert _contact(t.source_gait, s.leg, phase_at(t.source_phase, t.source_gait.period, s.start), closed=True)
+        assert _contact(t.target_gait, s.leg, phase_at(t.target_phase, t.target_period, s.end))
+    _assert_exact(ta)
 
 
 def test_options_take_every_window_end_and_start(w4):
