@@ -180,6 +180,27 @@ def test_quad_lindyhop_and_skipping_transition_without_microsecond_flights(quad,
         assert s.end - s.start >= need[s.leg] > F(1, 1000)
 
 
+def test_windowed_legs_pause_exactly_where_the_target_reaches_the_held_angle(quad, tmp_path):
+    """skipping -> trot on @quad (stance pauses allowed): the windowed legs switch in stance,
+    from a window end or start of skipping, and the re-check finds each pause's end at
+    trot's angle (G405 otherwise)."""
+    found = best_transition(quad.gaits["skipping"], quad.gaits["trot"])
+    checked = _recheck(found, "s2t", ["@quad/skipping.gait", "@quad/trot.gait"], tmp_path)
+    assert not checked.errors, [d.message for d in checked.errors]
+    ta = checked.transitions["s2t"]
+    assert ta.ok and ta.stance.valid
+    t = ta.transition
+    pauses = [s for s in ta.switches if s.kind == "pause"]
+    assert pauses
+    for s in pauses:
+        phase = phase_at(t.source_phase, t.source_gait.period, s.start) % 1
+        ws = t.source_gait.leg_windows(s.leg)
+        assert phase in {w.start for w in ws} | {w.end % 1 for w in ws}
+    # with pauses it is shorter than by flights alone
+    flights_only = best_transition(quad.gaits["skipping"], quad.gaits["trot"], allow_pause=False)
+    assert found.duration < flights_only.duration
+
+
 def test_cli_transitions_a_windowed_gait(tmp_path):
     out = tmp_path / "t.gait"
     p = run_gaitc("transition", "@quad/skipping.gait", "@quad/trot.gait", "-o", out)

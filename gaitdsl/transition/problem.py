@@ -177,8 +177,8 @@ def _lcm(a: int, b: int) -> int:
     return a * b // math.gcd(a, b)
 
 
-# id(curve) -> (curve, duty, u, θ(u)): B's stance, sampled once
-_STANCE_SAMPLES: dict[int, tuple[Curve, float, np.ndarray, np.ndarray]] = {}
+# (id(curve), window start) -> (curve, window end, u, θ(u)): B's stance, sampled once
+_STANCE_SAMPLES: dict[tuple[int, float], tuple[Curve, float, np.ndarray, np.ndarray]] = {}
 
 
 def _joints_agree(aB: GaitAnalysis, leg: int, angles: list[float], kinds: Sequence[str], u_star: float) -> bool:
@@ -194,16 +194,28 @@ def _joints_agree(aB: GaitAnalysis, leg: int, angles: list[float], kinds: Sequen
 def _held_phases(aB: GaitAnalysis, leg: int, angles: list[float], kinds: Sequence[str],
                  runs: list[tuple[Fraction, Fraction]] | None = None) -> list[Fraction]:
     """Every local phase u in B's stance [0, δ) where every joint holds `angles` (mod 2π for
-    rotary): the first of each run of samples that equal it, and each crossing between two."""
-    B = aB.gait
-    delta = float(B.duties[leg])
-    if delta <= 0 or not aB.curves:
+    rotary): the first of each run of samples that equal it, and each crossing between two.
+    A leg with several windows: u over each window's stance, in the leg curve's phase."""
+    ws = aB.gait.leg_windows(leg)
+    if len(ws) == 1:
+        return _held_in(aB, leg, angles, kinds, runs, 0.0, float(aB.gait.duties[leg]))
+    origin = ws[0].start
+    return [u for w in ws
+            for u in _held_in(aB, leg, angles, kinds, runs, float((w.start - origin) % 1),
+                              float((w.start - origin) % 1 + w.length))]
+
+
+def _held_in(aB: GaitAnalysis, leg: int, angles: list[float], kinds: Sequence[str],
+             runs: list[tuple[Fraction, Fraction]] | None, lo: float, delta: float) -> list[Fraction]:
+    """`_held_phases` over the stance [lo, delta) of the leg curve's phase."""
+    if delta <= lo or not aB.curves:
         return []
     curve = aB.curves[leg][0]
-    hit = _STANCE_SAMPLES.get(id(curve))
+    key = (id(curve), lo)
+    hit = _STANCE_SAMPLES.get(key)
     if hit is None or hit[0] is not curve or hit[1] != delta:  # (the curve itself guards against a reused id)
-        u = np.linspace(0.0, delta, 2049)[:-1]
-        hit = _STANCE_SAMPLES[id(curve)] = (curve, delta, u, curve.evaluate(u)[0])
+        u = np.linspace(lo, delta, 2049)[:-1]
+        hit = _STANCE_SAMPLES[key] = (curve, delta, u, curve.evaluate(u)[0])
         if len(_STANCE_SAMPLES) > 4096:
             _STANCE_SAMPLES.pop(next(iter(_STANCE_SAMPLES)))
     _, _, u, th = hit
@@ -360,15 +372,29 @@ class _Problem:
         if joints and have_curves:
             kinds = [j.kind for j in joints]
             for i in range(n):
-                if self.stand[i] or dA[i] == 0 or dB[i] == 0 or self.windowed[i]:
+                if self.stand[i] or dA[i] == 0 or dB[i] == 0:
                     continue
                 if dA[i] == 1 and self.lift_mode[i] == "join":
                     self.stay_u[i].extend(_held_phases(aB, i, _stance_angles(aA, i), kinds))
                     continue
-                if dA[i] < 1 and _constant_stance(aB, i):
+                if dA[i] < 1 and len(wB[i]) == 1 and _constant_stance(aB, i):
                     # B holds the leg at one angle: it can switch in stance wherever A's
                     # stance reaches that angle (at its touchdown, or as it sweeps past)
                     self.land_u[i].extend(_held_phases(aA, i, _stance_angles(aB, i), kinds))
+                if self.windowed[i]:
+                    # several windows: hold A's angle from any window's end or start until
+                    # B's stance, in any window, reaches it (u in the leg curves' phases)
+                    origin = wA[i][0].start
+                    for w in wA[i]:
+                        s0 = (w.start - origin) % 1
+                        ends = np.array([min(float(s0 + w.length), np.nextafter(1.0, 0.0)), float(s0)])
+                        held_w = [c.evaluate(ends)[0] for c in aA.curves[i]]
+                        for start_phase, which in (((w.start + w.length) % 1, 0), (w.start % 1, 1)):
+                            angles = [float(h[which]) for h in held_w]
+                            runs_w: list[tuple[Fraction, Fraction]] = []
+                            self.pause_u[i].extend((start_phase, u) for u in _held_phases(aB, i, angles, kinds, runs_w))
+                            self.pause_runs[i].extend((start_phase, lo, hi) for lo, hi in runs_w)
+                    continue
                 # the held angles, in A's local phase: u = δ at its liftoff, u = 0 at its touchdown
                 phases = [(lift_phase[i], 0)] if dA[i] == 1 else [(lift_phase[i], 0), (A.offsets[i] % 1, 1)]
                 held = [c.evaluate(np.array([min(float(dA[i]), np.nextafter(1.0, 0.0)), 0.0]))[0]
@@ -447,6 +473,10 @@ class _Problem:
         cycles = range(-2, (span_hi // max(self.tB, 1)) + 3)
         self.b_touch0 = [[tick((B.offsets[i] % 1 + k) * TB) for k in cycles] if not self.windowed[i] else
                          sorted(tick((w.start % 1 + k) * TB) for w in wB[i] for k in cycles) for i in range(n)]
+        # the start of each of the leg's B cycles (its first window's start), where B's local
+        # phase u = 0: pauses end at origin + u; `b_touch0` for a leg with one window in B
+        self.b_origin0 = [[tick((B.offsets[i] % 1 + k) * TB) for k in cycles] if self.windowed[i] else
+                          self.b_touch0[i] for i in range(n)]
         # a windowed leg's touchdowns, parallel to `b_touch0`: (nominal flight, ratio scale)
         # of the window each lands in; None for a leg with one window in B
         self.b_touch_nominal: list[list[tuple[int, int]] | None] = []
@@ -475,7 +505,7 @@ class _Problem:
                            for ph, lo, hi in self.pause_runs[i] for k in range(K)] for i in range(n)]
         self.zero_pauses: dict[int, dict[int, list[int]]] = {}
         for i in range(n):
-            td0 = self.b_touch0[i][0] % self.tB if self.tB else 0
+            td0 = self.b_origin0[i][0] % self.tB if self.tB else 0
             for t1, u_ticks in self.pause_starts[i]:
                 self.zero_pauses.setdefault((t1 - u_ticks - td0) % self.tB, {}).setdefault(i, []).append(t1)
         self.a_events = sorted({x for pcs in self.a_pieces for piece in pcs for x in piece})
@@ -703,7 +733,7 @@ def _options(p: _Problem, shift: int) -> list[list[LegOption]]:  # noqa: C901
                 opts.append(LegOption(t2 - floor, t2, L, False, land == "lift"))
                 k += 1
         if p.zero_runs[i]:  # B's stance holds the angle for a while: instantly, if t1 falls in it
-            td0 = touch[0] % p.tB
+            td0 = p.b_origin0[i][0] % p.tB
             for t1, lo, hi in p.zero_runs[i]:
                 if lo <= (t1 - shift - td0) % p.tB <= hi:
                     opts.append(LegOption(t1, t1, L, True))
@@ -711,17 +741,19 @@ def _options(p: _Problem, shift: int) -> list[list[LegOption]]:  # noqa: C901
             if i in zero:
                 opts.extend(LegOption(t1, t1, L, True) for t1 in zero[i])
         else:
+            org = p.b_origin0[i]  # (`touch` but for a leg with several windows in B)
             for t1, u in p.pause_starts[i]:
-                k = bisect_left(touch, t1 - u - shift)  # first B stance instant td + u >= t1
-                if k < len(touch):
-                    opts.append(LegOption(t1, touch[k] + shift + u, L, True))
+                k = bisect_left(org, t1 - u - shift)  # first B stance instant td + u >= t1
+                if k < len(org):
+                    opts.append(LegOption(t1, org[k] + shift + u, L, True))
         if not p.special:
             out.append(opts)
             continue
+        org = p.b_origin0[i]
         for u in p.stay_ticks[i]:  # held down at one angle: switch where B's stance reaches it
-            k = bisect_left(touch, -u - shift)
-            while k < len(touch) and touch[k] + shift + u < W:
-                t = touch[k] + shift + u
+            k = bisect_left(org, -u - shift)
+            while k < len(org) and org[k] + shift + u < W:
+                t = org[k] + shift + u
                 opts.append(LegOption(t, t, L, True))
                 k += 1
         if p.land_ticks[i]:  # where A's stance reaches the angle B holds: instantly, if B holds it down then
