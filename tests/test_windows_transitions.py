@@ -208,3 +208,60 @@ def test_cli_transitions_a_windowed_gait(tmp_path):
     assert "G345" not in p.stderr
     q = run_gaitc("check", "validity", out)
     assert q.returncode == 0 and ": valid" in q.stdout
+
+
+def _random_windows(rng, k: int) -> str:
+    """k disjoint, non-touching windows over a cycle of 20 steps, as `A -> B` text."""
+    cuts = sorted(rng.sample(range(20), 2 * k))
+    rot = rng.randrange(20)
+    ws = [((cuts[2 * j] + rot) % 20, (cuts[2 * j + 1] + rot) % 20) for j in range(k)]
+    return ", ".join(f"{a}/20 -> {b if b else 20}/20" for a, b in ws)
+
+
+def _random_pairs(tmp_path: Path, count: int, seed: int) -> list[tuple]:
+    """Valid random pairs of 4-leg gaits (rule `stance >= 1`) where A and B have legs with
+    two windows (and some with one), for the oracle comparison."""
+    import random
+
+    rng = random.Random(seed)
+    out = []
+    for n in range(400):
+        if len(out) == count:
+            break
+        text = ["robot r { leg 1 leg 2 leg 3 leg 4 joint knee limited(-90 deg, 90 deg) valid when stance >= 1 }",
+                "shape s = keyframes linear { stance 0: 0 deg  stance 1: -10 deg  flight 0.5: 20 deg }"]
+        for name in ("A", "B"):
+            legs = [f"leg {i + 1} stance {_random_windows(rng, 2 if i < 2 else 1)}" for i in range(4)]
+            text.append(f"gait {name} on r {{ period {rng.choice(['1', '0.8', '1.2'])} s "
+                        + " ".join(legs) + " shape knee = s }")
+        p = tmp_path / f"pair{n}.gait"
+        p.write_text("\n".join(text) + "\n")
+        res = gaitdsl.check([str(p)])
+        if res.errors or not all(res.gaits[g].stance.valid for g in "AB"):
+            continue
+        out.append((res.gaits["A"], res.gaits["B"]))
+    return out
+
+
+def test_random_windowed_pairs_match_the_oracle_and_recheck(tmp_path):
+    pairs = _random_pairs(tmp_path, 6, seed=14)
+    assert len(pairs) == 6
+    compared = 0
+    for aA, aB in pairs:
+        TB, _ = matched_period(aA.gait, aB.gait, aA, aB, True)
+        grid = grid_best(aA, aB, TB, K=1, shifts=6)
+        try:
+            found = search(aA, aB, max_cycles=1)
+        except NoTransition:
+            assert grid is None
+            continue
+        if grid is not None:
+            assert (found.ratio, -found.duration) >= grid
+            compared += 1
+        checked = _recheck(found, "A_to_B", [aA.gait.source], tmp_path)
+        assert not checked.errors, [d.message for d in checked.errors]
+        ta = checked.transitions["A_to_B"]
+        assert ta.ok and ta.stance.valid
+        _assert_exact(ta)
+        _assert_at_window_events(ta)
+    assert compared >= 3
