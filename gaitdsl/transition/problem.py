@@ -477,6 +477,15 @@ class _Problem:
         # phase u = 0: pauses end at origin + u; `b_touch0` for a leg with one window in B
         self.b_origin0 = [[tick((B.offsets[i] % 1 + k) * TB) for k in cycles] if self.windowed[i] else
                           self.b_touch0[i] for i in range(n)]
+        # a leg with several windows in A whose floor is its nominal flight in A (§8.1): the
+        # floor after each liftoff, that of the window it leaves (§8.5); None otherwise
+        self.lift_floors: list[list[int] | None] = [None] * n
+        for i in range(n):
+            if len(wA[i]) > 1 and self.lift_mode[i] == "fixed" and (self.land_mode[i] in ("free", "lift")
+                                                                     or dB[i] == 1):
+                base = max(self.min_flight[i], 0 if self.jointless and self.land_mode[i] == "lift" else 1)
+                by_end = {w.end % 1: na for w, na in zip(wA[i], a_nominals[i], strict=True)}
+                self.lift_floors[i] = [max(base, by_end[Fraction(t, Q) / TA % 1]) for t in self.liftoffs[i]]
         # a windowed leg's touchdowns, parallel to `b_touch0`: (nominal flight, ratio scale)
         # of the window each lands in; None for a leg with one window in B
         self.b_touch_nominal: list[list[tuple[int, int]] | None] = []
@@ -498,7 +507,7 @@ class _Problem:
         # per leg, what `_options` reads for every shift
         self.leg_facts = [(self.stand[i], self.floor[i], self.land_mode[i], self.lift_mode[i] == "join",
                            self.b_touch0[i], self.liftoffs[i], self.ratio_scale[i], self.nominal_b[i],
-                           self.b_touch_nominal[i]) for i in range(n)]
+                           self.b_touch_nominal[i], self.lift_floors[i]) for i in range(n)]
         # where pauses cannot last, a pause from t1 exists only at the shifts (mod T_B) that
         # bring B's stance to the held angle exactly at t1: shift -> leg -> [t1]
         self.zero_runs = [[(tick(ph * TA) + k * self.tA, math.ceil(lo * TB * Q), math.floor(hi * TB * Q))
@@ -640,12 +649,13 @@ class _Problem:
             # (a windowed leg: every B window's touchdown with the flight that precedes it)
             tds = [(int((w.start % 1) * TB * Q), nb) for w, nb in zip(B.leg_windows(i), self.b_nominals[i],
                                                                        strict=True)] if self.windowed[i] else []
-            for t1 in self.liftoffs[i]:
+            floors = self.lift_floors[i] or [self.floor[i]] * len(self.liftoffs[i])
+            for t1, fl in zip(self.liftoffs[i], floors, strict=True):
                 add((t1 + self.nominal_b[i] - td) % tB, t1)
-                add((t1 + self.floor[i] - td) % tB, t1)
+                add((t1 + fl - td) % tB, t1)
                 for tdw, nb in tds:
                     add((t1 + nb - tdw) % tB, t1)
-                    add((t1 + self.floor[i] - tdw) % tB, t1)
+                    add((t1 + fl - tdw) % tB, t1)
             for t1, lo, hi in self.zero_runs[i]:
                 for x in (t1 - lo - td, t1 - hi - td):
                     for d in (-1, 0, 1):
@@ -662,7 +672,8 @@ class _Problem:
                 fixed.update(starts[i])
                 fixed.update(self.land_ticks[i])
                 if self.land_mode[i] == "free":
-                    fixed.update(t1 + self.floor[i] for t1 in self.liftoffs[i])
+                    fixed.update(t1 + fl for t1, fl in zip(self.liftoffs[i], self.lift_floors[i]
+                                                             or [self.floor[i]] * len(self.liftoffs[i]), strict=True))
             if any(m == "join" for m in self.lift_mode) or any(self.stay_ticks) or any(self.contact_switch):
                 # a switch start that moves with the shift crosses `span` after (or before) a
                 # fixed one: the combination's starts then enter or leave the allowed spread
@@ -695,12 +706,20 @@ def _options(p: _Problem, shift: int) -> list[list[LegOption]]:  # noqa: C901
     W = p.window
     bisect_left = bisect.bisect_left
     zero = p.zero_pauses.get(shift % p.tB, {}) if not p.allow_pause else None
-    for i, (stand, floor, land, join, touch, liftoffs, ratio_scale, nominal, noms) in enumerate(p.leg_facts):
+    for i, (stand, floor, land, join, touch, liftoffs, ratio_scale, nominal, noms, lfloors) in enumerate(p.leg_facts):
         if stand:
             out.append([LegOption(p.big, -p.big, L, True, False, True)])
             continue
         opts: list[LegOption] = []
-        for t1 in liftoffs:
+        if lfloors is not None:  # several windows in A: each liftoff's own floor (B lands it once at most)
+            for t1, fl in zip(liftoffs, lfloors, strict=True):
+                if land == "free":
+                    opts.append(LegOption(t1, t1 + fl, L, False))
+                    continue
+                k = bisect_left(touch, t1 + fl - shift)
+                if k < len(touch):  # (B holds it down throughout or never lands it: ratio 1)
+                    opts.append(LegOption(t1, touch[k] + shift, L, False, land == "lift"))
+        for t1 in liftoffs if lfloors is None else ():
             if land == "free":
                 opts.append(LegOption(t1, t1 + floor, L, False))
                 continue
