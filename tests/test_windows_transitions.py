@@ -265,3 +265,28 @@ def test_random_windowed_pairs_match_the_oracle_and_recheck(tmp_path):
         _assert_exact(ta)
         _assert_at_window_events(ta)
     assert compared >= 3
+
+
+@pytest.mark.parametrize("c", [F(1, 10), F(3, 8)])
+def test_shifting_every_window_gives_the_same_transitions(quad, tmp_path, c):
+    """skipping with every window moved by c is the same gait (at another phase), whichever
+    window comes first in the cycle (at c = 3/8 RF's first window is another one), so its
+    transitions have the same ratio and duration (docs/language.md §8.4)."""
+    import re
+
+    src = (Path(gaitdsl.__file__).parent.parent / "gaits" / "quad" / "skipping.gait").read_text()
+
+    def moved(m: re.Match) -> str:
+        a, b = (F(m.group(1)) + c) % 1, (F(m.group(2)) + c) % 1
+        return f"{a} -> {b or 1}"
+
+    text = re.sub(r"([0-9.]+)\s*->\s*([0-9.]+)", moved, src).replace('"quad.gait"', '"@quad/quad.gait"')
+    (tmp_path / "moved.gait").write_text(text.replace("gait skipping", "gait moved"))
+    res = gaitdsl.check([str(tmp_path / "moved.gait"), "@quad/trot.gait", "@quad/lindyhop.gait"])
+    assert not res.errors, [d.message for d in res.errors]
+    assert res.gaits["moved"].gait.offsets != quad.gaits["skipping"].gait.offsets
+    for other in ("trot", "lindyhop"):
+        for a, b, ref in ((res.gaits["moved"], res.gaits[other], (quad.gaits["skipping"], quad.gaits[other])),
+                          (res.gaits[other], res.gaits["moved"], (quad.gaits[other], quad.gaits["skipping"]))):
+            f, g = best_transition(a, b), best_transition(*ref)
+            assert (f.ratio, f.duration) == (g.ratio, g.duration)
