@@ -332,8 +332,8 @@ class _Problem:
                     if n <= LUT_LEGS else None)
         dA, dB = A.duties, B.duties
         lift_phase = [(o + d) % 1 for o, d in zip(A.offsets, A.duties, strict=True)]
-        # legs with several stance windows in A or B (docs/language.md §4.1): they switch by
-        # flights from any window end of A to any window start of B, not in stance
+        # legs with several stance windows in A or B (docs/language.md §4.1, §8.5): they lift
+        # off at any window end of A, land at any window start of B, and pause from either
         self.windowed = [len(A.leg_windows(i)) > 1 or len(B.leg_windows(i)) > 1 for i in range(n)]
         wA = [A.leg_windows(i) for i in range(n)]
         wB = [B.leg_windows(i) for i in range(n)]
@@ -441,7 +441,8 @@ class _Problem:
                            else [self.nominal_b[i]] for i in range(n)]
         a_nominals = [[tick(flight_after(A, i, k) * TA) for k in range(len(wA[i]))] if 0 < dA[i] < 1
                       else [nominal_a[i]] for i in range(n)]
-        # (a windowed leg's floor takes its longest nominal flight, where the floor is one)
+        # (the scalar floor below takes a windowed leg's longest nominal flight: joining a
+        # windowed B from standing; `lift_floors` gives a windowed A leg its own per liftoff)
         self.nominal_b = [max(x) for x in self.b_nominals]
         nominal_a = [max(x) for x in a_nominals]
         self.floor = []
