@@ -483,3 +483,28 @@ def test_formatting_uses_gaitc_fmt(monkeypatch):
     assert formatting("bad", "x.gait") is None
     assert formatting("ALREADY\n", "x.gait") is None  # formatted already: no edit
     assert seen == ["x.gait", "x.gait", "x.gait"]
+
+
+def _rpc(*messages: dict) -> bytes:
+    import json
+
+    out = b""
+    for m in messages:
+        body = json.dumps({"jsonrpc": "2.0", **m}).encode()
+        out += b"Content-Length: %d\r\n\r\n" % len(body) + body
+    return out
+
+
+@pytest.mark.parametrize("shutdown, status", [(True, 0), (False, 1)])
+def test_exit_status_follows_the_protocol(shutdown, status):
+    """LSP: `exit` after `shutdown` ends the server with 0, `exit` alone with 1; no traceback either way."""
+    messages = [{"id": 1, "method": "initialize", "params": {"capabilities": {}}},
+                {"method": "initialized", "params": {}}]
+    if shutdown:
+        messages.append({"id": 2, "method": "shutdown"})
+    messages.append({"method": "exit"})
+    proc = subprocess.run([sys.executable, "-m", "gaitdsl.cli", "lsp"], input=_rpc(*messages), capture_output=True,
+                          env=ENV, timeout=60)
+    assert proc.returncode == status, proc.stderr.decode()
+    assert b"Traceback" not in proc.stderr
+    assert b'"id": 1' in proc.stdout or b'"id":1' in proc.stdout  # it answered initialize

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import sys
+
 from .common import Command, UsageError, app, guard
 
 INSTALL = "pip install 'gaitdsl[lsp]'"
@@ -20,7 +23,9 @@ def lsp() -> None:
             if (e.name or "").partition(".")[0] not in _EXTRA:
                 raise
             raise UsageError(f"the language server needs pygls ({e.name or e}): {INSTALL}") from None
-        serve()
-        return 0
+        code = serve()
+        if sys.stdout.closed:  # pygls closes stdout on `exit`; the exit path still flushes it
+            sys.stdout = open(os.devnull, "w")
+        return code
 
     guard(body)

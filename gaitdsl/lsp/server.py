@@ -39,6 +39,7 @@ class GaitServer(LanguageServer):
         self.session = Session()
         self.checked: dict[str, CheckedDocument] = {}  # uri -> the latest check
         self.parsed: dict[str, CheckedDocument] = {}  # uri -> the latest check whose text parsed
+        self.shut_down = False  # the client sent `shutdown` (before `exit`, as LSP requires)
 
     def path_of(self, uri: str) -> Path:
         u = urlparse(uri)
@@ -167,6 +168,10 @@ def make_server() -> GaitServer:  # noqa: C901  (one handler per LSP method)
 
         return [convert(s) for s in F.symbols(checked.module)]
 
+    @server.feature(T.SHUTDOWN)
+    def shutdown(ls: GaitServer, params: None) -> None:
+        ls.shut_down = True
+
     @server.feature(T.TEXT_DOCUMENT_FORMATTING)
     def formatting(ls: GaitServer, params: T.DocumentFormattingParams) -> list[T.TextEdit]:
         uri = params.text_document.uri
@@ -181,6 +186,10 @@ def make_server() -> GaitServer:  # noqa: C901  (one handler per LSP method)
     return server
 
 
-def serve() -> None:
-    """Run the server on stdin and stdout until the client ends it."""
-    make_server().start_io()
+def serve() -> int:
+    """Run the server on stdin and stdout until the client ends it. Returns the exit status
+    LSP specifies: 0 when `exit` came after `shutdown`, else 1 (the client went away, or sent
+    `exit` alone)."""
+    server = make_server()
+    server.start_io()
+    return 0 if server.shut_down else 1
