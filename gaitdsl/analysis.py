@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal, Protocol
 
 from . import codes
 from .errors import Diagnostic, Span, diag
-from .model import Gait, Robot
+from .model import Family, Gait, Probe, Robot
 from .rules import Evaluator, rule_text
 from .shapes import Curve, ShapeProblem, build_leg_curve
 from .stance import Interval, class_name, sweep
@@ -277,3 +277,152 @@ def analyse(gait: Gait) -> GaitAnalysis:
         ds.append(diag(code, f"gait {gait.name!r}, {who}, joint {jname}: {message}", span, hint, notes))
     out.curves = [] if failed else curves
     return out
+
+
+# ------------------------------------------------------------------ families
+
+@dataclass(frozen=True)
+class Piece:
+    """A piece of a one-parameter family's range: a breakpoint [b, b] or an open cell (a, b)
+    between two, with what its member is like everywhere on it."""
+
+    lo: Fraction
+    hi: Fraction
+    lo_included: bool
+    hi_included: bool
+    valid: bool
+    class_name: str | None  # the member's stance class; None when it is no gait
+    why: str | None  # invalid: the first violation at `point`, or why the member is no gait
+    point: Fraction  # the member checked: the breakpoint, or the cell's midpoint
+    min_count: int | None = None
+    min_margin: float | None = None
+
+
+@dataclass(frozen=True)
+class Range:
+    """A maximal run of pieces (`valid_set`, `class_by_interval`)."""
+
+    lo: Fraction
+    hi: Fraction
+    lo_included: bool
+    hi_included: bool
+    class_name: str | None = None
+    valid: bool = True
+
+    def text(self, digits: bool = True) -> str:
+        if self.lo == self.hi:
+            return f"{{{fmt_value(self.lo)}}}"
+        return (("[" if self.lo_included else "(") + f"{fmt_value(self.lo)}, {fmt_value(self.hi)}"
+                + ("]" if self.hi_included else ")"))
+
+
+def fmt_value(x: Fraction) -> str:
+    """A parameter value for people: exact when short, else 6 significant digits."""
+    from .check.family import exact_text
+
+    t = exact_text(x)
+    return t if len(t) <= 12 else f"{float(x):.6g}"
+
+
+@dataclass
+class FamilyAnalysis:
+    """A family's exact valid set over its parameter (docs/families.md)."""
+
+    kind: ClassVar[Literal["family"]] = "family"
+
+    family: Family
+    pieces: list[Piece]
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+
+    @property
+    def name(self) -> str:
+        return self.family.name
+
+    @property
+    def valid_set(self) -> list[Range]:
+        """The maximal intervals of parameter values where the member is valid, in order."""
+        return _runs(self.pieces, lambda p: p.valid, keep=lambda p: p.valid)
+
+    @property
+    def class_by_interval(self) -> list[Range]:
+        """The range in maximal runs of one (validity, stance class)."""
+        return _runs(self.pieces, lambda p: (p.valid, p.class_name), keep=lambda p: True)
+
+    @property
+    def ok(self) -> bool:
+        return all(p.valid for p in self.pieces)
+
+    def report(self) -> dict[str, Any]:
+        from .report import family_report
+
+        return family_report(self)
+
+    def summary_lines(self) -> list[str]:
+        from .report import family_summary_line
+
+        return [family_summary_line(self)]
+
+
+def _runs(pieces: list[Piece], key, keep) -> list[Range]:
+    out: list[Range] = []
+    run: list[Piece] = []
+    for p in [*pieces, None]:
+        if run and (p is None or key(p) != key(run[0])):
+            if keep(run[0]):
+                a, b = run[0], run[-1]
+                out.append(Range(a.lo, b.hi, a.lo_included, b.hi_included, a.class_name, a.valid))
+            run = []
+        if p is not None:
+            run.append(p)
+    return out
+
+
+def _piece(probe: Probe, lo: Fraction, hi: Fraction, closed: bool) -> Piece:
+    x = probe.point[0]
+    g = probe.gait
+    if g is None:
+        return Piece(lo, hi, closed, closed, False, None, probe.problem, x)
+    intervals = sweep([g.stance_pieces(i) for i in range(len(g.robot.legs))], Fraction(0), Fraction(1))
+    st = analyse_intervals(intervals, g.robot, g.rule, g.dynamic)
+    why = None
+    if not st.valid:
+        v = st.violations[0]
+        why = f"{v.reason} on [{fmt_phase(v.start)}, {fmt_phase(v.end)})"
+    return Piece(lo, hi, closed, closed, st.valid, st.class_name, why, x, st.min_count, st.min_margin)
+
+
+def analyse_family(family: Family) -> FamilyAnalysis:
+    """The valid set of a one-parameter family from its members at the breakpoints and
+    between them (`check.family`): exact, since nothing that decides validity changes
+    inside a cell."""
+    bps, probes = family.breakpoints, family.probes
+    pieces = []
+    for k, probe in enumerate(probes):
+        if k % 2 == 0:
+            b = bps[k // 2]
+            pieces.append(_piece(probe, b, b, True))
+        else:
+            pieces.append(_piece(probe, bps[k // 2], bps[k // 2 + 1], False))
+    out = FamilyAnalysis(family, pieces)
+    if not out.ok:
+        from .report import family_summary_line
+
+        p = family.params[0]
+        out.diagnostics.append(diag(codes.FAMILY_INVALID, family_summary_line(out).split(": ", 1)[1], family.span,
+                                    _family_hint(out), (f"the range is declared at {p.span.file}:{p.span.line}:"
+                                                        f"{p.span.column}: {p.name} in [{fmt_value(p.lo)}, "
+                                                        f"{fmt_value(p.hi)}]",)))
+    return out
+
+
+def _family_hint(fa: FamilyAnalysis) -> str:
+    p = fa.family.params[0]
+    vs = fa.valid_set
+    if not vs:
+        return "no member is valid: change the family's values so the rule holds for some member"
+    widest = max(vs, key=lambda r: r.hi - r.lo)
+    if widest.lo_included and widest.hi_included and widest.lo < widest.hi:
+        return (f"narrow the range to `{p.name} in [{fmt_value(widest.lo)}, {fmt_value(widest.hi)}]`, or change the "
+                "values so the rule holds for every member")
+    return (f"the widest valid piece is {p.name} in {widest.text()}; narrow the range inside it, or change the values "
+            "so the rule holds for every member")

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, cast
 
 from . import ast, codes
-from .analysis import Analysis, GaitAnalysis, analyse
+from .analysis import Analysis, FamilyAnalysis, GaitAnalysis, analyse, analyse_family
 from .check import Checked, build
 from .compile import DEFAULT_SAMPLES, MAX_SAMPLES, SampledTable
 from .errors import Diagnostic, UsageError, diag
@@ -33,6 +33,8 @@ class Result:
     checked: Checked
     analyses: dict[str, Analysis] = field(default_factory=dict)  # gaits, then transitions
     reported: list[str] = field(default_factory=list)  # names declared in the files the user named
+    families: dict[str, FamilyAnalysis] = field(default_factory=dict)
+    reported_families: list[str] = field(default_factory=list)  # families declared in the files named
 
     @property
     def gaits(self) -> dict[str, GaitAnalysis]:
@@ -47,6 +49,8 @@ class Result:
         out = list(self.checked.diagnostics.items)
         for a in self.analyses.values():
             out.extend(a.diagnostics)
+        for f in self.families.values():
+            out.extend(f.diagnostics)
         return out
 
     @property
@@ -58,8 +62,14 @@ class Result:
         return self.checked.program.sources
 
     def reports(self) -> list[dict]:
-        """§4 reports (no tables) of the gaits and transitions the user named."""
-        return [self.analyses[n].report() for n in self.reported]
+        """§4 reports (no tables) of the gaits and transitions the user named, then their families."""
+        return [self.analyses[n].report() for n in self.reported] + [self.families[n].report()
+                                                                      for n in self.reported_families]
+
+    def summary_lines(self) -> list[str]:
+        """The `gaitc check validity` lines of every gait, transition and family the user named."""
+        return [line for n in self.reported for line in self.analyses[n].summary_lines()] + [
+            line for n in self.reported_families for line in self.families[n].summary_lines()]
 
     def analysis(self, name: str) -> Analysis | None:
         return self.analyses.get(name)
@@ -82,10 +92,13 @@ def check(paths: list[str], *, transitions: bool = True) -> Result:
 
         for name, t in checked.transitions.items():
             res.analyses[name] = analyse_transition(t, gaits)
+    res.families.update({name: analyse_family(f) for name, f in checked.families.items() if len(f.params) == 1})
     for key in program.roots:
         for name in checked.declared_in(key):
             if name in res.analyses and name not in res.reported:
                 res.reported.append(name)
+            if name in res.families and name not in res.reported_families:
+                res.reported_families.append(name)
     return res
 
 

@@ -22,10 +22,19 @@ class Name(NamedTuple):
     span: Span
 
 
+class Affine(NamedTuple):
+    """A value affine in a family's parameters, `a + b p + c q` (docs/families.md): the
+    constant and each parameter's coefficient, the parameter as written."""
+
+    const: Fraction
+    coefs: tuple[tuple[Name, Fraction], ...]
+
+
 class Num(NamedTuple):
-    value: Fraction
+    value: Fraction  # in a family body: the constant term of `affine`
     text: str
     span: Span
+    affine: Affine | None = None  # in a family body, a value that depends on a parameter
 
 
 class Unit(NamedTuple):
@@ -264,7 +273,47 @@ class TransitionDecl(NamedTuple):
     file: str
 
 
-Decl = Union[RobotDecl, ShapeDecl, GaitDecl, TransitionDecl]
+class FamilyParam(NamedTuple):
+    """`p in [lo, hi]` in a family's head."""
+
+    name: Name
+    lo: Num
+    hi: Num
+    span: Span
+
+
+class FamilyDecl(NamedTuple):
+    """`family NAME(p in [lo, hi], …) on ROBOT { … }`: a gait block whose numbers may be
+    affine in the parameters (their `Num.affine`)."""
+
+    name: Name
+    params: tuple[FamilyParam, ...]
+    robot: Name
+    settings: tuple[GaitSetting, ...]
+    rules: tuple[ValidDecl, ...]
+    span: Span
+    file: str
+
+
+class MemberArg(NamedTuple):
+    """`p = v` in a member's arguments."""
+
+    name: Name
+    value: Num
+    span: Span
+
+
+class MemberDecl(NamedTuple):
+    """`gait NAME = FAMILY(p = v, …)`: the family's member at those parameter values, a gait."""
+
+    name: Name
+    family: Name
+    args: tuple[MemberArg, ...]
+    span: Span
+    file: str
+
+
+Decl = Union[RobotDecl, ShapeDecl, GaitDecl, TransitionDecl, FamilyDecl, MemberDecl]
 
 
 class Module(NamedTuple):

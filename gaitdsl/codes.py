@@ -236,6 +236,43 @@ WINDOWED_TRANSITION = ErrorCode(
     'Transition between gaits whose legs each have one stance window (offset/duty); windowed gaits can be '
     'checked, reported, plotted and compiled.')
 
+# ---- G36x: gait families (docs/families.md)
+
+NOT_AFFINE = ErrorCode(
+    'G360', 'a family value is not affine in its parameters', 'error',
+    'duty 0.5 + 0.1 turn turn',
+    'Write each value as `a + b p + c q`: terms that are numbers, parameters, or a number times one parameter, '
+    'joined by + and -.')
+AFFINE_IN_LIST = ErrorCode(
+    'G361', 'an affine value in a value list without parentheses', 'error',
+    'offset 0 0.5 + 0.1 k 0',
+    'In a value list, write each affine item in parentheses: `offset 0 (0.5 + 0.1 k) 0`.')
+AFFINE_UNITS = ErrorCode(
+    'G362', 'the terms of an affine value have different units', 'error',
+    'sweep 40 deg + 10 rad turn',
+    'Write one unit after every term (`40 deg + 10 deg turn`) or once at the end (`40 + 10 turn deg`).')
+UNKNOWN_PARAMETER = ErrorCode(
+    'G363', 'unknown family parameter', 'error',
+    'family f(turn in [-1, 1]) on r { duty 0.5 + 0.1 trun }',
+    "Use a parameter declared in the family's head, or declare it there: `family f(turn in [-1, 1], k in [0, 1])`.")
+BAD_PARAMETER = ErrorCode(
+    'G364', "a family's parameter is declared wrongly", 'error',
+    'family f(turn in [1, -1]) on r { … }',
+    'Give each parameter once, with a range `[lo, hi]` where lo ≤ hi.')
+BAD_MEMBER = ErrorCode(
+    'G365', "a member's parameter values do not fit its family", 'error',
+    'gait left = climb(turn = -2)   # turn in [-1, 1]',
+    "Give every parameter of the family exactly once, with a value inside its range.")
+FAMILY_INVALID = ErrorCode(
+    'G366', 'a family is invalid over part of its parameter range', 'error',
+    'family f(k in [0, 1]) on r { … }   # stance drops to 2 for k > 0.8',
+    "Narrow the parameter's range to the valid set the message gives, or change the values so the rule holds "
+    "for every member.")
+UNKNOWN_FAMILY = ErrorCode(
+    'G367', 'unknown family', 'error',
+    'gait left = clim(turn = -1)',
+    'Name a family declared in this file or in one it imports.')
+
 # ---- G4xx: transitions
 
 NOT_A_LIFTOFF = ErrorCode(

@@ -192,3 +192,61 @@ class Transition:
     end: Fraction
     rule: Rule
     rule_span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Affine:
+    """`const + Σ coefs[k] · p_k`, exactly: a family's value as a function of its parameters."""
+
+    const: Fraction
+    coefs: tuple[Fraction, ...]  # one per parameter, in the family's order
+
+    def at(self, point: tuple[Fraction, ...]) -> Fraction:
+        """The value at parameter values `point`."""
+        return self.const + sum((c * x for c, x in zip(self.coefs, point, strict=True)), Fraction(0))
+
+    def __sub__(self, other: Affine) -> Affine:
+        return Affine(self.const - other.const, tuple(a - b for a, b in zip(self.coefs, other.coefs, strict=True)))
+
+    def __add__(self, other: Affine) -> Affine:
+        return Affine(self.const + other.const, tuple(a + b for a, b in zip(self.coefs, other.coefs, strict=True)))
+
+
+@dataclass(frozen=True)
+class Param:
+    """A family parameter and its closed range."""
+
+    name: str
+    lo: Fraction
+    hi: Fraction
+    span: Span
+
+
+@dataclass(frozen=True)
+class Probe:
+    """A family's member at one parameter point, built exactly by substitution: its gait, or
+    (when the member is not a well-formed gait there) the first error that says why."""
+
+    point: tuple[Fraction, ...]
+    gait: Gait | None
+    problem: str | None = None
+
+
+@dataclass(frozen=True, kw_only=True)
+class Family:
+    """A `family` block: parameters with ranges, each leg's stance events as exact affine
+    functions of them, and its members at the finitely many points that decide validity.
+
+    With one parameter, `breakpoints` are the sorted values in [lo, hi] where an event order,
+    or a value's side of 0 or 1, can change, `lo` and `hi` among them; `probes` hold the
+    member at each breakpoint and at the midpoint between each two, in order."""
+
+    name: str
+    source: str
+    span: Span
+    robot: Robot
+    params: tuple[Param, ...]
+    events: tuple[tuple[Affine, ...], ...]  # [leg]: touchdown and liftoff phases (mod 1)
+    breakpoints: tuple[Fraction, ...]
+    probes: tuple[Probe, ...]
+    rule: Rule

@@ -182,6 +182,38 @@ class _TransitionLine(NamedTuple):
     value: ast.GaitAt | ast.ValuesAt
 
 
+class _Term(NamedTuple):
+    """One term of an affine sequence as written: `b [unit] [p [unit]]`, `p [unit]`, or
+    `( … ) [unit]`; `op` is the `+`/`-` written before it."""
+
+    op: str | None
+    coef: _Literal | None
+    param: Token | None
+    group: _Seq | None
+    units: tuple[ast.Unit, ...]
+    span: Span
+
+
+class _Seq(NamedTuple):
+    """The terms of a value in a family body, before they are read as one value or a list."""
+
+    terms: tuple[_Term, ...]
+    span: Span
+
+
+class _Settings(NamedTuple):
+    """`leg 1 2 3 …` in a family: the same setting for each leg named."""
+
+    settings: tuple[ast.GaitSetting, ...]
+
+
+class _Read(NamedTuple):
+    """An affine value read from terms: its `Num` and its one unit (None without)."""
+
+    num: ast.Num
+    unit: ast.Unit | None
+
+
 class _Found(NamedTuple):
     """A diagnostic and where in the file its check stands (see `_ToAst.diagnostics`)."""
 
@@ -473,6 +505,194 @@ class _ToAst(Transformer_NonRecursive):
             tuple(i for i in items if isinstance(i, ast.Switch)), tuple(lines["end"]),
             tuple(i for i in items if isinstance(i, ast.ValidDecl)), s, self.file)
 
+    # ---------------------------------------------------------- families
+    def aseq(self, meta: Meta, *children: _Term | Token) -> _Seq:
+        terms, op = [], None
+        for c in children:
+            if isinstance(c, Token):
+                op = str(c)
+            else:
+                terms.append(c._replace(op=op))
+                op = None
+        return _Seq(tuple(terms), self._sp(meta))
+
+    def aterm_num(self, meta: Meta, coef: _Literal, unit: ast.Unit | None, param: Token | None,
+                  unit2: ast.Unit | None) -> _Term:
+        return _Term(None, coef, param, None, tuple(u for u in (unit, unit2) if u is not None), self._sp(meta))
+
+    def aterm_param(self, meta: Meta, param: Token, unit: ast.Unit | None) -> _Term:
+        return _Term(None, None, param, None, (unit,) if unit is not None else (), self._sp(meta))
+
+    def aterm_group(self, meta: Meta, seq: _Seq, unit: ast.Unit | None) -> _Term:
+        return _Term(None, None, None, seq, (unit,) if unit is not None else (), self._sp(meta))
+
+    def _affine_error(self, code: str, message: str, span: Span, hint: str) -> None:
+        self._error(_start(span), code, message, span, hint)
+
+    def _one_unit(self, units: list[ast.Unit | None], span: Span) -> ast.Unit | None:
+        """The unit of a sum: after each term alike, or once after the last (G365 else)."""
+        given = [u for u in units if u is not None]
+        if not given:
+            return None
+        if len(given) == len(units) or units[-1] is not None and len(given) == 1:
+            if len({u.name for u in given}) == 1:
+                return given[-1]
+        shown = ", ".join(u.name if u else "none" for u in units)
+        self._affine_error(codes.AFFINE_UNITS, f"the terms of this value have different units ({shown})", span,
+                           "write the unit after every term (`40 deg + 10 deg turn`) or once at the end "
+                           "(`40 + 10 turn deg`)")
+        return given[-1]
+
+    def _term_unit(self, t: _Term) -> ast.Unit | None:
+        if len(t.units) > 1:
+            self._affine_error(codes.AFFINE_UNITS, "a term has two units", t.span,
+                               "write the unit once, after the coefficient (`10 deg turn`) or after the value")
+        return t.units[0] if t.units else None
+
+    def _sum(self, seq: _Seq) -> _Read:
+        """`seq` read as one affine value: its terms added, each sign applied."""
+        const, coefs, units = Fraction(0), {}, []
+        names: dict[str, ast.Name] = {}
+        for k, t in enumerate(seq.terms):
+            signed = t.coef is not None and str(t.coef.top)[:1] in "+-"
+            if k and t.op is None and not signed:
+                if t.coef is None:  # a parameter or a parenthesised sum, juxtaposed: a product
+                    self._affine_error(codes.NOT_AFFINE, f"`{_seq_text(seq)}` multiplies by a parameter term, "
+                                       "which is not affine", t.span,
+                                       "a family value is `a + b p + c q`: each term is a number, a parameter, "
+                                       "or a number times one parameter")
+                else:
+                    self._affine_error(codes.AFFINE_IN_LIST, f"`{_seq_text(seq)}` mixes a sum and a list of values",
+                                       t.span, "in a value list, write each affine item in parentheses: "
+                                       "`offset 0 (0.5 + 0.1 k) 0.5`; in a sum, join the terms with + or -")
+                continue
+            if t.group is not None and t.param is None:
+                inner = self._sum(t.group)
+                value, unit = inner.num, t.units[0] if t.units else inner.unit
+                if t.units and inner.unit is not None and inner.unit.name != t.units[0].name:
+                    self._one_unit([inner.unit, t.units[0]], t.span)
+                part_const = value.value
+                part = [(a.text, a, c) for a, c in (value.affine.coefs if value.affine else ())]
+            else:
+                unit = self._term_unit(t)
+                c = self._num(t.coef).value if t.coef is not None else Fraction(1)
+                if t.param is None:
+                    part_const, part = c, []
+                else:
+                    n = self._name(t.param)
+                    part_const, part = Fraction(0), [(n.text, n, c)]
+            sign = -1 if t.op == "-" else 1
+            const += sign * part_const
+            for text, n, c in part:
+                coefs[text] = coefs.get(text, Fraction(0)) + sign * c
+                names.setdefault(text, n)
+            units.append(unit)
+        unit = self._one_unit(units, seq.span)
+        aff = tuple((names[k], v) for k, v in coefs.items()) if coefs else ()
+        return _Read(ast.Num(const, _seq_text(seq), seq.span, ast.Affine(const, aff) if aff else None), unit)
+
+    def _is_sum(self, seq: _Seq) -> bool:
+        return any(t.op is not None or (t.group is None and t.param is not None) for t in seq.terms)
+
+    def _seq_values(self, seq: _Seq) -> ast.Values:
+        """A value list of a family body: one affine sum, or items (affine ones in parentheses)."""
+        if len(seq.terms) == 1 or self._is_sum(seq):
+            r = self._sum(seq)
+            return ast.Values((r.num,), r.unit, seq.span)
+        items = [self._sum(_Seq((t._replace(units=()),), t.span)) for t in seq.terms]
+        units = [t.units[0] if t.units else r.unit for t, r in zip(seq.terms, items, strict=True)]
+        for t, u in zip(seq.terms[:-1], units[:-1], strict=True):
+            if u is not None and (units[-1] is None or u.name != units[-1].name):
+                self._affine_error(codes.AFFINE_UNITS, "a value list takes one unit, at its end", t.span,
+                                   f"remove `{u.name}` here and write it once after the last value")
+        return ast.Values(tuple(r.num for r in items), units[-1], seq.span)
+
+    def _seq_one(self, seq: _Seq) -> _Read:
+        """A single value (a shape argument, a keyframe, a window end)."""
+        if len(seq.terms) > 1 and not self._is_sum(seq):
+            self._affine_error(codes.AFFINE_IN_LIST, f"`{_seq_text(seq)}` is several values where one goes",
+                               seq.span, "give one value; join the terms of an affine value with + or -")
+        return self._sum(seq)
+
+    def family_param(self, meta: Meta, name: Token, lo: _Literal, hi: _Literal) -> ast.FamilyParam:
+        return ast.FamilyParam(self._declared(self._name(name)), self._num(lo), self._num(hi), self._sp(meta))
+
+    def f_period_item(self, meta: Meta, seq: _Seq) -> ast.GaitSetting:
+        return self._setting(meta, "period", self._seq_values(seq))
+
+    def f_frequency_item(self, meta: Meta, seq: _Seq) -> ast.GaitSetting:
+        return self._setting(meta, "frequency", self._seq_values(seq))
+
+    def f_stride_item(self, meta: Meta, seq: _Seq) -> ast.GaitSetting:
+        return self._setting(meta, "stride", self._seq_values(seq))
+
+    def f_offset_item(self, meta: Meta, seq: _Seq) -> ast.GaitSetting:
+        return self._setting(meta, "offset", self._seq_values(seq))
+
+    def f_duty_item(self, meta: Meta, seq: _Seq) -> ast.GaitSetting:
+        return self._setting(meta, "duty", self._seq_values(seq))
+
+    def f_shape_item(self, meta: Meta, joint: Token, shape: ast.ShapeExpr) -> ast.GaitSetting:
+        return self.shape_item(meta, joint, shape)
+
+    def f_window(self, meta: Meta, start: _Seq, end: _Seq) -> ast.Window:
+        return ast.Window(self._seq_one(start).num, self._seq_one(end).num, self._sp(meta))
+
+    def f_windows_item(self, meta: Meta, *windows: ast.Window) -> ast.GaitSetting:
+        return self.windows_item(meta, *windows)
+
+    def f_leg_item(self, meta: Meta, *children: ast.Name | ast.GaitSetting) -> _Settings:
+        *legs, setting = children
+        assert isinstance(setting, ast.GaitSetting)
+        return _Settings(tuple(setting._replace(leg=leg, span=self._sp(meta)) for leg in legs
+                               if isinstance(leg, ast.Name)))
+
+    def f_shape_arg(self, meta: Meta, name: Token, seq: _Seq) -> ast.ShapeArg:
+        r = self._seq_one(seq)
+        return ast.ShapeArg(self._name(name), r.num, r.unit, self._sp(meta))
+
+    def f_buehler(self, meta: Meta, *args: ast.ShapeArg | None) -> ast.Buehler:
+        return self.buehler(meta, *args)
+
+    def _f_key(self, meta: Meta, part: Literal["stance", "flight"], at: _Seq, angle: _Seq) -> ast.Keyframe:
+        u = self._seq_one(at)
+        if u.unit is not None:
+            self._affine_error(codes.AFFINE_UNITS, "a keyframe's phase takes no unit", u.unit.span,
+                               "write the phase as a plain number")
+        a = self._seq_one(angle)
+        return ast.Keyframe(part, u.num, a.num, a.unit, self._sp(meta))
+
+    def f_stance_key(self, meta: Meta, at: _Seq, angle: _Seq) -> ast.Keyframe:
+        return self._f_key(meta, "stance", at, angle)
+
+    def f_flight_key(self, meta: Meta, at: _Seq, angle: _Seq) -> ast.Keyframe:
+        return self._f_key(meta, "flight", at, angle)
+
+    def f_keyframes(self, meta: Meta, interp: Token, *keys: ast.Keyframe) -> ast.Keyframes:
+        return self.keyframes(meta, interp, *keys)
+
+    def family_decl(self, meta: Meta, name: Token, *rest) -> ast.FamilyDecl:
+        s = self._sp(meta)
+        params = tuple(x for x in rest if isinstance(x, ast.FamilyParam))
+        robot = next(x for x in rest if isinstance(x, Token))
+        settings: list[ast.GaitSetting] = []
+        for x in rest:
+            if isinstance(x, _Settings):
+                settings.extend(x.settings)
+            elif isinstance(x, ast.GaitSetting):
+                settings.append(x)
+        rules = tuple(x for x in rest if isinstance(x, ast.ValidDecl))
+        return ast.FamilyDecl(self._declared(self._name(name), _end(s)), params, self._name(robot), tuple(settings),
+                              rules, s, self.file)
+
+    def member_arg(self, meta: Meta, name: Token, value: _Literal) -> ast.MemberArg:
+        return ast.MemberArg(self._name(name), self._num(value), self._sp(meta))
+
+    def member_decl(self, meta: Meta, name: Token, family: Token, *args: ast.MemberArg | None) -> ast.MemberDecl:
+        s = self._sp(meta)
+        return ast.MemberDecl(self._declared(self._name(name), _end(s)), self._name(family),
+                              tuple(a for a in args if a is not None), s, self.file)
+
     # ---------------------------------------------------------- file
     def import_decl(self, meta: Meta, path: Token) -> ast.Import:
         return ast.Import(_unquote(path), self._sp(path))
@@ -507,6 +727,26 @@ def _limit_rule_depth(tree: Tree) -> None:
                     todo.append((link, 0, depth + 1))
                     break
                 link = left
+
+
+def _seq_text(seq: _Seq) -> str:
+    """An affine sequence as written, spaced canonically (for messages and `Num.text`)."""
+    out = []
+    for t in seq.terms:
+        parts = [t.op] if t.op else []
+        if t.group is not None:
+            parts.append(f"({_seq_text(t.group)})")
+        if t.coef is not None:
+            parts.append(str(t.coef.top) + (f"/{t.coef.bottom}" if t.coef.bottom is not None else ""))
+        if t.units and (t.param is None or len(t.units) == 2 or t.coef is not None and t.units[0].span.column
+                        < _at(t.param.column)):
+            parts.append(t.units[0].name)
+        if t.param is not None:
+            parts.append(str(t.param))
+            if t.units and t.units[-1].span.column > _at(t.param.column):
+                parts.append(t.units[-1].name)
+        out.append(" ".join(parts))
+    return " ".join(out)
 
 
 def _whole(tok) -> bool:

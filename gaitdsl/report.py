@@ -172,3 +172,54 @@ def gait_summary_line(a: GaitAnalysis) -> str:
         verdict = "joint errors"
     return (f"{a.gait.source}: gait {a.gait.name}: {verdict}, {s.class_name} "
             f"(stance {stance_range(s)}, rule: {s.rule})")
+
+
+def _exact(x: Fraction) -> str:
+    """An exact rational as a string: `-1/4`, `1`."""
+    return str(x)
+
+
+def _range_json(r) -> dict:
+    out = {"min": _exact(r.lo), "max": _exact(r.hi), "min_included": r.lo_included, "max_included": r.hi_included}
+    return out
+
+
+def family_report(a) -> dict:
+    """The report of a family (`kind: "family"`): its parameters and exact valid set."""
+    f = a.family
+    return {
+        "gaitc": SCHEMA_VERSION,
+        "kind": "family",
+        "name": f.name,
+        "robot": f.robot.name,
+        "source": f.source,
+        "parameters": [{"name": p.name, "min": _exact(p.lo), "max": _exact(p.hi)} for p in f.params],
+        "valid": a.ok,
+        "valid_set": [_range_json(r) for r in a.valid_set],
+        "class_by_interval": [{**_range_json(r), "class": r.class_name, "valid": r.valid}
+                              for r in a.class_by_interval],
+        "breakpoints": [_exact(b) for b in f.breakpoints],
+    }
+
+
+def family_summary_line(a) -> str:
+    """`family climb: valid for turn in [-1, 0.4]; at turn = 0.7 stance 0 < 3 on [0.47, 0.5)`."""
+    from .analysis import fmt_value
+
+    f = a.family
+    p = f.params[0]
+    vs = a.valid_set
+    if a.ok:
+        return f"{f.source}: family {f.name}: valid for every {p.name} in [{fmt_value(p.lo)}, {fmt_value(p.hi)}]"
+    where = " ∪ ".join(r.text() for r in vs)
+    head = f"family {f.name}: valid for {p.name} in {where}" if vs else f"family {f.name}: valid for no {p.name}"
+    bad = _first_failure(a)
+    return f"{f.source}: {head}; at {p.name} = {fmt_value(bad.point)} {bad.why}"
+
+
+def _first_failure(a):
+    """The invalid piece to show: a cell (not a lone breakpoint) next to the valid set if
+    there is one, else the first invalid piece."""
+    bad = [p for p in a.pieces if not p.valid]
+    cells = [p for p in bad if p.lo != p.hi]
+    return (cells or bad)[0]

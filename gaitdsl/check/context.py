@@ -9,7 +9,7 @@ from pathlib import Path
 from .. import ast
 from ..errors import Collector, Span
 from ..loader import Program
-from ..model import Gait, Robot, Shape, Transition
+from ..model import Family, Gait, Robot, Shape, Transition
 
 
 @dataclass
@@ -30,6 +30,7 @@ class Checked:
     shapes: dict[str, Shape] = field(default_factory=dict)
     gaits: dict[str, Gait] = field(default_factory=dict)
     transitions: dict[str, Transition] = field(default_factory=dict)
+    families: dict[str, Family] = field(default_factory=dict)
     origin: dict[str, str] = field(default_factory=dict)  # name -> loader key of its file
     failed: set[str] = field(default_factory=set)  # declared names whose model failed
 

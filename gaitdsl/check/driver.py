@@ -9,6 +9,7 @@ from .. import ast
 from .. import rules as R
 from ..loader import Program
 from .context import Checked, Context
+from .family import family, member
 from .gait import gait
 from .names import declare_all
 from .robot import robot
@@ -18,7 +19,8 @@ from .transition import transition
 
 T = TypeVar("T")
 
-KIND_ORDER = {"robot": 0, "shape": 1, "gait": 2, "transition": 3}
+# a family before the gaits, its members among them, in file order
+KIND_ORDER = {"robot": 0, "shape": 1, "family": 2, "gait": 3, "transition": 4}
 
 
 class Builder:
@@ -53,6 +55,10 @@ class Builder:
                 _keep(out, name, shape(ctx, d.shape, ctx.declared[name].file, (name,)), out.shapes)
             case ast.GaitDecl():
                 _keep(out, name, gait(ctx, d), out.gaits)
+            case ast.FamilyDecl():
+                _keep(out, name, family(ctx, d), out.families)
+            case ast.MemberDecl():
+                _keep(out, name, member(ctx, d), out.gaits)
             case ast.TransitionDecl():
                 _keep(out, name, transition(ctx, d), out.transitions)
 

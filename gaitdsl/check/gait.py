@@ -70,10 +70,11 @@ class _Parts:
         return any(slot.setting == setting for slot in self.seen if slot.leg is None)
 
 
-def gait(ctx: Context, d: ast.GaitDecl) -> Gait | None:
-    """The gait `d` declares; None after an error in it (or in its robot)."""
+def gait(ctx: Context, d: ast.GaitDecl, key: str | None = None) -> Gait | None:
+    """The gait `d` declares; None after an error in it (or in its robot). `key`: the file
+    whose scope its names are read in (a family member's: its family's), default its own."""
     col, n0 = ctx.col, len(ctx.col.errors)
-    key = ctx.out.origin[d.name.text]
+    key = key if key is not None else ctx.out.origin[d.name.text]
     robot = robot_ref(ctx, d.robot, key)
     if robot is None:
         return None

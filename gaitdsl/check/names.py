@@ -12,7 +12,10 @@ from .context import Context, Declared
 T = TypeVar("T")
 
 def kind_of(d: ast.Decl) -> str:
-    """`robot`, `shape`, `gait` or `transition`, from the declaration's node type."""
+    """`robot`, `shape`, `gait`, `transition` or `family`, from the declaration's node type
+    (a family's member, `gait NAME = FAMILY(…)`, is a gait)."""
+    if isinstance(d, ast.MemberDecl):
+        return "gait"
     return type(d).__name__.removesuffix("Decl").lower()
 
 
@@ -29,7 +32,7 @@ def declare_all(ctx: Context) -> None:
                 fs = first.span
                 ctx.col.add(codes.DUPLICATE_NAME, f"{kind} {name!r} is already declared as a {first.kind} "
                             f"at {fs.file}:{fs.line}:{fs.column}", d.name.span,
-                            "names of robots, shapes, gaits and transitions are unique in a run")
+                            "names of robots, shapes, gaits, families and transitions are unique in a run")
                 continue
             ctx.declared[name] = Declared(kind, key, d.name.span)
             ctx.decl_nodes[name] = d

@@ -24,9 +24,8 @@ def check_validity(
             typer.echo(document(res.reports(), res.diagnostics))
         else:
             emit_diagnostics(res, format)
-            for name in res.reported:
-                for line in res.analyses[name].summary_lines():
-                    typer.echo(line)
+            for line in res.summary_lines():
+                typer.echo(line)
         return 1 if res.errors else 0
 
     guard(body)

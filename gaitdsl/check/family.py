@@ -1,0 +1,255 @@
+"""Families: a `family` block → a model `Family` (parameters, affine stance events, and its
+members at the points that decide validity), and `gait NAME = FAMILY(p = v, …)` → the
+member, an ordinary `Gait` built by substituting the values into the family's body and
+checking that as a gait block (docs/families.md)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from fractions import Fraction
+from typing import Any
+
+from .. import ast, codes
+from ..errors import Collector
+from ..model import Affine, Family, Gait, Param, Probe
+from .context import Context
+from .gait import gait
+from .names import did_you_mean, lookup, robot_ref
+
+MAX_BREAKPOINTS = 10_000  # per family: beyond it the member checks would take minutes
+
+
+def exact_text(x: Fraction) -> str:
+    """`x` as a decimal when it has a finite one, else `p/q`."""
+    d = x.denominator
+    while d % 2 == 0:
+        d //= 2
+    while d % 5 == 0:
+        d //= 5
+    if d != 1:
+        return f"{x.numerator}/{x.denominator}"
+    if x.denominator == 1:
+        return str(x.numerator)
+    digits = 0
+    while (x * 10**digits).denominator != 1:
+        digits += 1
+    return f"{float(x):.{digits}f}" if digits <= 15 else f"{x.numerator}/{x.denominator}"
+
+
+def affine_nums(node: Any) -> Iterator[ast.Num]:
+    """Every number of a family's body that depends on a parameter, in source order."""
+    if isinstance(node, ast.Num):
+        if node.affine is not None:
+            yield node
+    elif isinstance(node, tuple):
+        for x in node:
+            yield from affine_nums(x)
+
+
+def substitute(node: Any, env: dict[str, Fraction]) -> Any:
+    """`node` with every affine number replaced by its value at `env` (name -> value)."""
+    if isinstance(node, ast.Num):
+        if node.affine is None:
+            return node
+        v = node.affine.const + sum((c * env[n.text] for n, c in node.affine.coefs), Fraction(0))
+        return ast.Num(v, exact_text(v), node.span)
+    if isinstance(node, tuple):
+        items = [substitute(x, env) for x in node]
+        return type(node)(*items) if hasattr(node, "_fields") else tuple(items)
+    return node
+
+
+def _params(ctx: Context, d: ast.FamilyDecl) -> tuple[Param, ...] | None:
+    """The family's parameters; None after G364."""
+    from ..parse import UNITS
+
+    col, ok, seen = ctx.col, True, set()
+    out = []
+    for p in d.params:
+        if p.name.text in seen:
+            col.add(codes.BAD_PARAMETER, f"parameter {p.name.text!r} is declared twice", p.name.span,
+                    "give each parameter once")
+            ok = False
+        elif p.name.text in UNITS:
+            col.add(codes.BAD_PARAMETER, f"parameter {p.name.text!r} is named like a unit", p.name.span,
+                    f"`{p.name.text}` after a number reads as the unit: choose another name")
+            ok = False
+        elif p.lo.value > p.hi.value:
+            col.add(codes.BAD_PARAMETER, f"parameter {p.name.text!r} has an empty range [{p.lo.text}, {p.hi.text}]",
+                    p.span, f"write the lower end first: `{p.name.text} in [{p.hi.text}, {p.lo.text}]`")
+            ok = False
+        seen.add(p.name.text)
+        out.append(Param(p.name.text, p.lo.value, p.hi.value, p.span))
+    return tuple(out) if ok else None
+
+
+def _linear(num: ast.Num, names: list[str]) -> Affine:
+    coefs = [Fraction(0)] * len(names)
+    for n, c in num.affine.coefs if num.affine else ():
+        coefs[names.index(n.text)] += c
+    return Affine(num.value, tuple(coefs))
+
+
+def _leg_events(d: ast.FamilyDecl, ids: list[str], names: list[str]) -> tuple[tuple[Affine, ...], ...]:
+    """Each leg's touchdown and liftoff phases as affine functions, read as `check.gait` reads
+    offsets, duties and windows (a leg the block leaves unset has none: its member fails)."""
+    n = len(ids)
+    vec: dict[str, list[ast.Num | None]] = {"offset": [None] * n, "duty": [None] * n}
+    windows: dict[int, ast.Windows] = {}
+    for s in sorted(d.settings, key=lambda s: s.leg is not None):  # per-leg lines win, as in a gait
+        if s.leg is not None and s.leg.text not in ids:
+            continue
+        leg = ids.index(s.leg.text) if s.leg is not None else None
+        if s.key in vec and isinstance(s.value, ast.Values):
+            nums = s.value.nums
+            if leg is not None:
+                vec[s.key][leg] = nums[0]
+            elif len(nums) in (1, n):
+                vec[s.key] = [nums[0] if len(nums) == 1 else nums[i] for i in range(n)]
+        elif s.key == "stance" and leg is not None and isinstance(s.value, ast.Windows):
+            windows[leg] = s.value
+    out = []
+    for i in range(n):
+        if i in windows:
+            out.append(tuple(a for w in windows[i].windows for a in (_linear(w.start, names), _linear(w.end, names))))
+            continue
+        o, du = vec["offset"][i], vec["duty"][i]
+        if o is None or du is None:
+            out.append(())
+            continue
+        lo = _linear(o, names)
+        out.append((lo, lo + _linear(du, names)))
+    return tuple(out)
+
+
+def _integer_crossings(a: Affine, lo: Fraction, hi: Fraction) -> set[Fraction]:
+    """The p in [lo, hi] where the one-parameter affine `a` is a whole number."""
+    c, b = a.const, a.coefs[0]
+    if b == 0:
+        return set()
+    v1, v2 = sorted((c + b * lo, c + b * hi))
+    return {(k - c) / b for k in range(math.ceil(v1), math.floor(v2) + 1)}
+
+
+def breakpoints(events: tuple[tuple[Affine, ...], ...], atoms: list[Affine], param: Param) -> list[Fraction] | None:
+    """Every parameter value in [lo, hi] where two events meet (mod 1), an event crosses the
+    cycle's origin, or a value crosses 0 or 1; sorted, with lo and hi. Between two of them
+    the cyclic order of all events is fixed, so the member's stance sequence is the same
+    (docs/families.md). None when there are more than MAX_BREAKPOINTS."""
+    lo, hi = param.lo, param.hi
+    flat = [e for leg in events for e in leg]
+    found: set[Fraction] = {lo, hi}
+    for k, a in enumerate(flat):
+        found |= _integer_crossings(a, lo, hi)
+        for b in flat[k + 1:]:
+            found |= _integer_crossings(a - b, lo, hi)
+        if len(found) > MAX_BREAKPOINTS:
+            return None
+    for a in atoms:
+        for edge in (0, 1):
+            b = a.coefs[0]
+            if b != 0 and lo <= (x := (edge - a.const) / b) <= hi:
+                found.add(x)
+    return sorted(found)
+
+
+@contextmanager
+def _isolated(ctx: Context) -> Iterator[Collector]:
+    """Check into a collector of its own (a probe member's errors are findings, not the file's)."""
+    saved = ctx.program.diagnostics
+    ctx.program.diagnostics = mine = Collector()
+    try:
+        yield mine
+    finally:
+        ctx.program.diagnostics = saved
+
+
+def _as_gait(d: ast.FamilyDecl, name: ast.Name, env: dict[str, Fraction], span) -> ast.GaitDecl:
+    return ast.GaitDecl(name, d.robot, substitute(d.settings, env), substitute(d.rules, env), span, d.file)
+
+
+def _probe(ctx: Context, d: ast.FamilyDecl, names: list[str], point: tuple[Fraction, ...], key: str) -> Probe:
+    env = dict(zip(names, point, strict=True))
+    with _isolated(ctx) as col:
+        g = gait(ctx, _as_gait(d, d.name, env, d.span), key)
+    if g is None:
+        first = col.errors[0] if col.errors else None
+        return Probe(point, None, first.message if first else "the member does not check")
+    return Probe(point, g)
+
+
+def family(ctx: Context, d: ast.FamilyDecl) -> Family | None:
+    """The family `d` declares; None after an error in its head, its names or its robot."""
+    col, n0 = ctx.col, len(ctx.col.errors)
+    key = ctx.out.origin[d.name.text]
+    params = _params(ctx, d)
+    robot = robot_ref(ctx, d.robot, key)
+    names = [p.name.text for p in d.params]
+    for num in affine_nums((d.settings, d.rules)):
+        assert num.affine is not None
+        for n, _ in num.affine.coefs:
+            if n.text not in names:
+                col.add(codes.UNKNOWN_PARAMETER, f"family {d.name.text!r} has no parameter {n.text!r}", n.span,
+                        did_you_mean(n.text, names, "parameters: ")
+                        or f"declare it: `family {d.name.text}({n.text} in [LO, HI]) on …`")
+    if params is None or robot is None or len(col.errors) > n0:
+        return None
+    events = _leg_events(d, robot.leg_ids, names)
+    atoms = [_linear(n, names) for n in affine_nums(d.settings)]
+    if len(params) == 1:
+        bps = breakpoints(events, atoms, params[0])
+        if bps is None:
+            col.add(codes.FAMILY_INVALID, f"family {d.name.text!r} has more than {MAX_BREAKPOINTS} points where its "
+                    "events change order", d.name.span, "narrow the parameter's range")
+            return None
+        points = [bps[0]]
+        for a, b in zip(bps, bps[1:], strict=False):
+            points += [(a + b) / 2, b]
+        probes = tuple(_probe(ctx, d, names, (x,), key) for x in points)
+    else:
+        bps, probes = [], ()
+    return Family(name=d.name.text, source=ctx.display(key), span=d.name.span, robot=robot, params=params,
+                  events=events, breakpoints=tuple(bps), probes=probes, rule=robot.rule)
+
+
+def member(ctx: Context, d: ast.MemberDecl) -> Gait | None:
+    """The gait `gait NAME = FAMILY(p = v, …)` declares; None after an error."""
+    col = ctx.col
+    key = ctx.out.origin[d.name.text]
+    fd = lookup(ctx, d.family, "family", key, codes.UNKNOWN_FAMILY)
+    if fd is None or not isinstance(fd, ast.FamilyDecl):
+        return None
+    fam = ctx.out.families.get(fd.name.text)
+    if fam is None:  # (its own errors were reported)
+        return None
+    names = [p.name for p in fam.params]
+    env: dict[str, Fraction] = {}
+    ok = True
+    for a in d.args:
+        if a.name.text not in names:
+            col.add(codes.UNKNOWN_PARAMETER, f"family {fam.name!r} has no parameter {a.name.text!r}", a.name.span,
+                    did_you_mean(a.name.text, names, "parameters: "))
+            ok = False
+        elif a.name.text in env:
+            col.add(codes.BAD_MEMBER, f"parameter {a.name.text!r} is given twice", a.span, "give it once")
+            ok = False
+        else:
+            p = fam.params[names.index(a.name.text)]
+            if not p.lo <= a.value.value <= p.hi:
+                col.add(codes.BAD_MEMBER, f"{a.name.text} = {a.value.text} is outside its range "
+                        f"[{exact_text(p.lo)}, {exact_text(p.hi)}]", a.value.span,
+                        f"family {fam.name!r} is declared for {a.name.text} in [{exact_text(p.lo)}, {exact_text(p.hi)}]")
+                ok = False
+            env[a.name.text] = a.value.value
+    missing = [n for n in names if n not in env and all(a.name.text != n for a in d.args)]
+    if missing:
+        col.add(codes.BAD_MEMBER, f"gait {d.name.text!r} gives no value for parameter(s) {', '.join(missing)} of "
+                f"family {fam.name!r}", d.span,
+                "give every parameter: `" + f"{fam.name}(" + ", ".join(f"{n} = …" for n in names) + ")`")
+        ok = False
+    if not ok:
+        return None
+    g = gait(ctx, _as_gait(fd, d.name, env, d.span), ctx.out.origin[fd.name.text])
+    return g
