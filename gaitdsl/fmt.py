@@ -38,7 +38,7 @@ INDENT = "    "
 KEY_GAP = "   "  # between items sharing a line (keyframes): `stance 0: -30 deg   stance 1: 30 deg`
 MAX_ALIGNED_CELL = 30  # a longer cell (a long exact fraction) is not padded into a table
 _COMMENT = re.compile(r"#[^\n]*")
-_GLUE_BEFORE = frozenset({",", ")", ":"})
+_GLUE_BEFORE = frozenset({",", ")", ":", "]"})
 _CALLS = frozenset({"buehler", "limited", "stance"})  # words whose `(` follows without a space
 _PLAIN_TYPES = frozenset({"NAME", "LEG_INT", "STRING", "NUM", "UNIT", "CMP"})
 
@@ -200,6 +200,12 @@ class _Line:
     leading: list[_Comment] = field(default_factory=list)
     blank: bool = False
 
+    def _called(self, prev: _Piece) -> bool:
+        """Whether `prev` names a family, whose `(` follows it without a space: `family f(`,
+        `gait g = f(`."""
+        before = self.pieces[-2].text if len(self.pieces) >= 2 else None
+        return prev.text.isidentifier() and before in ("family", "=")
+
     def add(self, piece: _Piece, gap: str | None = None) -> None:
         """Add a piece; `gap` forces the separation before it (items on one line)."""
         if not self.pieces:
@@ -208,7 +214,8 @@ class _Line:
             sep = gap
         else:
             prev = self.pieces[-1]
-            if piece.text in _GLUE_BEFORE or prev.text == "(" or (piece.text == "(" and prev.text in _CALLS):
+            if (piece.text in _GLUE_BEFORE or prev.text in ("(", "[") or (piece.text == "(" and prev.text in _CALLS)
+                    or piece.text == "(" and self._called(prev)):
                 sep = ""
             elif piece.kind == "U" and prev.kind == "N":
                 sep = "\0"  # a number's unit: one space, inside the word

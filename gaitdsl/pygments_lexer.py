@@ -34,13 +34,13 @@ from pygments.token import (  # type: ignore[import-untyped]
 __all__ = ["GaitLexer"]
 
 # The grammar's words by role (together: gaitdsl.parse.KEYWORDS).
-DECLARATIONS = ("robot", "gait", "shape", "transition")
+DECLARATIONS = ("robot", "gait", "shape", "transition", "family")
 NAMESPACE = ("import",)
 LOGICAL = ("and", "or", "not")
 CONSTANTS = ("always", "allowed", "forbidden", "rotary", "limited", "linear", "cubic")
 SETTINGS = ("leg", "at", "joint", "max", "speed", "com", "group", "valid", "when", "stance", "pause", "margin",
             "on", "period", "frequency", "stride", "offset", "duty", "buehler", "keyframes", "flight", "lift",
-            "from", "to", "target", "end")
+            "from", "to", "target", "end", "in")
 KEYWORDS = DECLARATIONS + NAMESPACE + LOGICAL + CONSTANTS + SETTINGS
 UNITS = ("rad/s", "deg/s", "deg", "rad", "ms", "s", "Hz", "cm", "mm", "m")  # gaitdsl.parse.UNITS
 
@@ -50,10 +50,12 @@ _NUM = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
 _UNIT = "(?:" + "|".join(sorted(UNITS, key=len, reverse=True)) + ")(?![A-Za-z0-9_/])"
 _ANY_KEYWORD = r"\b(?:" + "|".join(KEYWORDS) + r")\b"
 _SHAPE_REF = rf"(?:(\s*)(?!(?:buehler|keyframes)\b)({_NAME}))?"
+# a family's parameter in a value, with the unit that may follow it (`10 turn deg`)
+_PARAM = (rf"(?!{_ANY_KEYWORD})({_NAME})(?:([ \t]+)({_UNIT}))?", bygroups(Name.Variable, Whitespace, Keyword.Type))
 
 
 class GaitLexer(RegexLexer):
-    """The .gait language of gaitc: robots, gaits, shapes and transitions."""
+    """The .gait language of gaitc: robots, gaits, shapes, transitions and families."""
 
     name = "gait"
     aliases = ["gait"]
@@ -64,6 +66,10 @@ class GaitLexer(RegexLexer):
         "root": [
             include("space"),
             (rf"\b(robot)\b(\s*)({_NAME})?", bygroups(Keyword.Declaration, Whitespace, Name.Class), "robot"),
+            (rf"\b(family)\b(\s*)({_NAME})?", bygroups(Keyword.Declaration, Whitespace, Name.Function), "family"),
+            (rf"\b(gait)\b(\s+)({_NAME})(\s*)(=)(\s*)({_NAME})(\s*)(\()",
+             bygroups(Keyword.Declaration, Whitespace, Name.Function, Whitespace, Operator, Whitespace, Name.Function,
+                      Whitespace, Punctuation), "arguments"),
             (rf"\b(gait)\b(\s+)({_NAME})?(?:(\s+)(on)\b(\s+)({_NAME})?)?",
              bygroups(Keyword.Declaration, Whitespace, Name.Function, Whitespace, Keyword, Whitespace, Name.Class),
              "block"),
@@ -102,6 +108,47 @@ class GaitLexer(RegexLexer):
                       Name.Function)),
             include("common"),
         ],
+        "family": [  # a family's head: `(p in [lo, hi], …) on ROBOT`, then its body
+            include("space"),
+            (rf"\b(on)\b(\s*)({_NAME})?", bygroups(Keyword, Whitespace, Name.Class)),
+            (r"\{", Punctuation, ("#pop", "family_block")),
+            include("number"),
+            (r"\bin\b", Keyword),
+            (_NAME, Name.Variable),
+            (r"[\[\](),]", Punctuation),
+        ],
+        "family_block": [  # a gait's body whose values may name parameters; `leg 1 2 3 …`
+            include("space"),
+            (r"\}", Punctuation, "#pop"),
+            (r"\b(leg)\b", Keyword, "legs"),
+            (rf"\b(shape)(\s+)({_NAME})(\s*)(=){_SHAPE_REF}",
+             bygroups(Keyword.Declaration, Whitespace, Name.Variable, Whitespace, Operator, Whitespace,
+                      Name.Function)),
+            (rf"\b(buehler)(\s*)(\()", bygroups(Keyword, Whitespace, Punctuation), "buehler"),
+            (r"\bkeyframes\b", Keyword, "keyframes"),
+            include("number"),
+            (rf"(?={_ANY_KEYWORD})", Keyword, "keyword"),
+            _PARAM,
+            include("common"),
+        ],
+        "keyword": [
+            (rf"\b(stance)(\s*)(\()(\s*)({_NAME})(\s*)(\))",
+             bygroups(Keyword, Whitespace, Punctuation, Whitespace, Name.Variable, Whitespace, Punctuation), "#pop"),
+            (words(CONSTANTS, prefix=r"\b", suffix=r"\b"), Keyword.Constant, "#pop"),
+            (words(DECLARATIONS + LOGICAL + SETTINGS, prefix=r"\b", suffix=r"\b"), Keyword, "#pop"),
+        ],
+        "legs": [  # the leg ids after `leg` in a family, up to the setting's keyword
+            (r"[ \t\f\r\n]+", Whitespace),
+            (rf"(?!{_ANY_KEYWORD})[A-Za-z0-9_]+\b", Name.Constant),
+            default("#pop"),
+        ],
+        "arguments": [  # a member's `(p = v, …)`
+            include("space"),
+            (r"\)", Punctuation, "#pop"),
+            include("number"),
+            (_NAME, Name.Variable),
+            (r"[=,]", Punctuation),
+        ],
         "transition": [
             (rf"\b(from|to)(\s+)({_NAME})", bygroups(Keyword, Whitespace, Name.Function)),
             include("block"),
@@ -110,12 +157,16 @@ class GaitLexer(RegexLexer):
             include("space"),
             (r"\)", Punctuation, "#pop"),
             include("number"),
+            (rf"({_NAME})([ \t]+)({_UNIT})", bygroups(Name.Attribute, Whitespace, Keyword.Type)),
             (_NAME, Name.Attribute),
             include("common"),
         ],
         "keyframes": [
             include("space"),
             (r"\}", Punctuation, "#pop"),
+            include("number"),
+            (rf"(?={_ANY_KEYWORD})", Keyword, "keyword"),
+            _PARAM,
             include("common"),
         ],
         "string": [

@@ -10,7 +10,7 @@ from gaitdsl.parse import parse_text
 HAND_KEYWORDS = frozenset(
     """import robot leg at joint rotary limited max speed com group valid when stance pause
     allowed forbidden or and not always margin gait on period frequency stride offset duty
-    shape buehler keyframes linear cubic flight lift transition from to target end""".split()
+    shape buehler keyframes linear cubic flight lift transition from to target end family in""".split()
 )
 
 
