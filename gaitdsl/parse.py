@@ -565,7 +565,7 @@ class _ToAst(Transformer_NonRecursive):
                     self._affine_error(codes.AFFINE_IN_LIST, f"`{_seq_text(seq)}` mixes a sum and a list of values",
                                        t.span, "in a value list, write each affine item in parentheses: "
                                        "`offset 0 (0.5 + 0.1 k) 0.5`; in a sum, join the terms with + or -")
-                continue
+                break  # (one error per value)
             if t.group is not None and t.param is None:
                 inner = self._sum(t.group)
                 value, unit = inner.num, t.units[0] if t.units else inner.unit

@@ -12,7 +12,7 @@ from fractions import Fraction
 from typing import Any
 
 from .. import ast, codes
-from ..errors import Collector
+from ..errors import Collector, Diagnostic, diag
 from ..model import Affine, Family, Gait, Param, Probe
 from .context import Context
 from .gait import gait
@@ -170,14 +170,20 @@ def _as_gait(d: ast.FamilyDecl, name: ast.Name, env: dict[str, Fraction], span) 
     return ast.GaitDecl(name, d.robot, substitute(d.settings, env), substitute(d.rules, env), span, d.file)
 
 
-def _probe(ctx: Context, d: ast.FamilyDecl, names: list[str], point: tuple[Fraction, ...], key: str) -> Probe:
+def _probe(ctx: Context, d: ast.FamilyDecl, names: list[str], point: tuple[Fraction, ...],
+           key: str) -> tuple[Probe, list[Diagnostic]]:
+    """The member at `point`, and the errors that stop it being a gait there."""
     env = dict(zip(names, point, strict=True))
     with _isolated(ctx) as col:
         g = gait(ctx, _as_gait(d, d.name, env, d.span), key)
     if g is None:
         first = col.errors[0] if col.errors else None
-        return Probe(point, None, first.message if first else "the member does not check")
-    return Probe(point, g)
+        return Probe(point, None, first.message if first else "the member does not check"), col.errors
+    return Probe(point, g), []
+
+
+def _at_text(names: list[str], point: tuple[Fraction, ...]) -> str:
+    return ", ".join(f"{n} = {exact_text(x)}" for n, x in zip(names, point, strict=True))
 
 
 def family(ctx: Context, d: ast.FamilyDecl) -> Family | None:
@@ -207,7 +213,14 @@ def family(ctx: Context, d: ast.FamilyDecl) -> Family | None:
         points = [bps[0]]
         for a, b in zip(bps, bps[1:], strict=False):
             points += [(a + b) / 2, b]
-        probes = tuple(_probe(ctx, d, names, (x,), key) for x in points)
+        checked = [_probe(ctx, d, names, (x,), key) for x in points]
+        if all(p.gait is None for p, _ in checked):  # no member is a gait: say why, where it is written
+            p, ds = checked[0]
+            col.extend(diag(x.code, x.message, x.span, x.hint,
+                            (*x.notes, f"in family {d.name.text!r} at {_at_text(names, p.point)}: no member is a gait"))
+                       for x in ds)
+            return None
+        probes = tuple(p for p, _ in checked)
     else:
         bps, probes = [], ()
     return Family(name=d.name.text, source=ctx.display(key), span=d.name.span, robot=robot, params=params,
