@@ -612,6 +612,7 @@ class _ToAst(Transformer_NonRecursive):
         if len(seq.terms) > 1 and not self._is_sum(seq):
             self._affine_error(codes.AFFINE_IN_LIST, f"`{_seq_text(seq)}` is several values where one goes",
                                seq.span, "give one value; join the terms of an affine value with + or -")
+            return self._sum(_Seq(seq.terms[:1], seq.terms[0].span))
         return self._sum(seq)
 
     def family_param(self, meta: Meta, name: Token, lo: _Literal, hi: _Literal) -> ast.FamilyParam:

@@ -1,0 +1,225 @@
+"""Gait families (docs/families.md): affine values, members as gaits, and the exact valid set.
+
+The valid set of a one-parameter family is checked against an oracle that knows nothing of
+breakpoints: many rational parameter values, each written as a member `gait m = F(p = v)`
+and checked by gaitc as any gait is."""
+
+from __future__ import annotations
+
+import json
+import random
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+from conftest import run_gaitc
+
+import gaitdsl
+from gaitdsl import ast, parse
+from gaitdsl.errors import GaitError
+from gaitdsl.fmt import format_source
+
+DATA = Path(__file__).resolve().parent / "data" / "families"
+ROBOT = "robot r { leg 1 leg 2 leg 3 leg 4 joint hip rotary valid when stance >= 2 }\n"
+
+
+def _family(text: str) -> ast.FamilyDecl:
+    d = parse.parse_text(text, "f.gait").decls[-1]
+    assert isinstance(d, ast.FamilyDecl)
+    return d
+
+
+def _value(text: str, key: str = "duty") -> ast.Values:
+    d = _family(f"family f(k in [0, 1], q in [-1, 1]) on r {{ {key} {text} }}")
+    v = d.settings[0].value
+    assert isinstance(v, ast.Values)
+    return v
+
+
+def _affine(num: ast.Num) -> tuple[Fraction, dict[str, Fraction]]:
+    return num.value, {n.text: c for n, c in (num.affine.coefs if num.affine else ())}
+
+
+# ------------------------------------------------------------------ language
+
+@pytest.mark.parametrize("text,const,coefs,unit", [
+    ("0.62 + 0.05 k", Fraction(62, 100), {"k": Fraction(5, 100)}, None),
+    ("0.62 - 0.05 k", Fraction(62, 100), {"k": Fraction(-5, 100)}, None),
+    ("0.5 -0.1 k +0.2 q", Fraction(1, 2), {"k": Fraction(-1, 10), "q": Fraction(1, 5)}, None),
+    ("k", Fraction(0), {"k": Fraction(1)}, None),
+    ("1/3 k - q + 1/6", Fraction(1, 6), {"k": Fraction(1, 3), "q": Fraction(-1)}, None),
+    ("0.1 k + 0.2 k", Fraction(0), {"k": Fraction(3, 10)}, None),
+    ("40 deg + 10 deg k", Fraction(40), {"k": Fraction(10)}, "deg"),
+    ("40 + 10 k deg", Fraction(40), {"k": Fraction(10)}, "deg"),
+    ("(0.5 + 0.1 k)", Fraction(1, 2), {"k": Fraction(1, 10)}, None),
+    ("1 - (0.5 - k)", Fraction(1, 2), {"k": Fraction(1)}, None),
+])
+def test_affine_values_are_read_exactly(text, const, coefs, unit):
+    v = _value(text)
+    assert len(v.nums) == 1
+    assert _affine(v.nums[0]) == (const, coefs)
+    assert (v.unit.name if v.unit else None) == unit
+
+
+def test_a_value_list_takes_affine_items_in_parentheses():
+    v = _value("0 (0.5 + 0.1 k) 0 (0.5 - 0.1 k)", "offset")
+    assert [_affine(n) for n in v.nums] == [(0, {}), (Fraction(1, 2), {"k": Fraction(1, 10)}), (0, {}),
+                                           (Fraction(1, 2), {"k": Fraction(-1, 10)})]
+    v = _value("0.1 (0.1 + 0.01 k) 0.12 0.1 m", "stride")
+    assert v.unit is not None and v.unit.name == "m" and len(v.nums) == 4
+    plain = _value("0 -0.5 0.25", "offset")  # signed numbers in a list stay a list, as in a gait
+    assert [n.value for n in plain.nums] == [0, Fraction(-1, 2), Fraction(1, 4)]
+    assert all(n.affine is None for n in plain.nums)
+
+
+@pytest.mark.parametrize("text,code,at", [
+    ("duty 0.5 + 0.1 k k", "G360", "k }"),  # a product of parameters
+    ("duty (0.5 + k) k", "G360", "k }"),
+    ("duty 0.5 + 0.1 k (1 + q)", "G360", "(1"),
+    ("offset 0 0.5 + 0.1 k", "G361", "0.5"),  # a sum inside a list
+    ("period 1 s + 0.1 k", "G362", "1 s"),  # a unit on some terms only
+    ("period 1 s + 0.1 ms k", "G362", "1 s"),
+    ("shape hip = buehler(sweep 40 deg 10 deg)", "G361", "40"),  # two values where one goes
+])
+def test_what_is_not_affine_is_a_located_error(text, code, at):
+    head = "family f(k in [0, 1], q in [-1, 1]) on r { "
+    with pytest.raises(GaitError) as e:
+        _family(f"{head}{text} }}")
+    column = len(head) + (text + " }").rindex(at) + 1
+    assert [(d.code, d.span.column) for d in e.value.diagnostics] == [(code, column)]
+    assert all(d.hint for d in e.value.diagnostics)
+
+
+def _write(tmp_path: Path, body: str, members: str = "", params: str = "k in [0, 1]") -> Path:
+    f = tmp_path / "fam.gait"
+    f.write_text(ROBOT + f"family f({params}) on r {{\n{body}\n}}\n{members}", encoding="utf-8")
+    return f
+
+
+TRIPOD = "period 1 s\noffset 0 0.5 0 0.5\nduty 0.6 - 0.2 k\nshape hip = buehler(sweep 40 deg + 20 deg k, center 0 deg)"
+
+
+def test_a_member_is_the_gait_written_out(tmp_path):
+    f = _write(tmp_path, TRIPOD, "gait m = f(k = 1/4)\n")
+    g = tmp_path / "g.gait"
+    g.write_text(ROBOT + "gait m on r { period 1 s offset 0 0.5 0 0.5 duty 0.55\n"
+                 "shape hip = buehler(sweep 45 deg, center 0 deg) }\n", encoding="utf-8")
+    a, b = gaitdsl.check([f.as_posix()]), gaitdsl.check([g.as_posix()])
+    assert [d.code for d in a.errors] == ["G366"] and not b.errors  # (the family is invalid for k > 1/2)
+    ma, mb = a.gaits["m"], b.gaits["m"]
+    assert (ma.gait.offsets, ma.gait.duties, ma.gait.period) == (mb.gait.offsets, mb.gait.duties, mb.gait.period)
+    assert ma.gait.shapes[0][0].sweep == pytest.approx(mb.gait.shapes[0][0].sweep)
+    assert ma.report()["validity"] == mb.report()["validity"]
+    assert (ma.table(64).position == mb.table(64).position).all()
+
+
+def test_member_errors_point_into_the_family(tmp_path):
+    f = _write(tmp_path, "period 1 s\noffset 0 0.5 0 0.5\nduty 0.6 + 0.5 k\nshape hip = buehler(sweep 40 deg, center 0 deg)",
+               "gait m = f(k = 1)\n")
+    res = gaitdsl.check([f.as_posix()])
+    bad = [d for d in res.errors if d.code == "G305"]
+    assert bad and bad[0].span.line == 5  # the duty line of the family, where the value is written
+
+
+# ------------------------------------------------------------------ the valid set
+
+def _valid_set(res, name="f"):
+    return [(Fraction(r["min"]), Fraction(r["max"]), r["min_included"], r["max_included"])
+            for r in res.families[name].report()["valid_set"]]
+
+
+def test_the_valid_set_is_exact_with_its_ends(tmp_path):
+    # legs 1,3 stance [0, 0.6 - 0.2 k), legs 2,4 [0.5, 1.1 - 0.2 k): two feet down while
+    # 0.6 - 0.2 k >= 1/2, i.e. k <= 1/2 (at k = 1/2 the tripods touch: still supported)
+    res = gaitdsl.check([_write(tmp_path, TRIPOD).as_posix()])
+    assert _valid_set(res) == [(Fraction(0), Fraction(1, 2), True, True)]
+    rep = res.families["f"].report()
+    assert rep["kind"] == "family" and rep["parameters"] == [{"name": "k", "min": "0", "max": "1"}]
+    assert [(c["class"], c["valid"]) for c in rep["class_by_interval"]] == [("bipod", True), ("aerial", False)]
+    d = [x for x in res.errors if x.code == "G366"]
+    assert len(d) == 1 and "valid for k in [0, 0.5]" in d[0].message and "stance 0 < 2" in d[0].message
+
+
+def test_a_valid_set_of_one_point(tmp_path):
+    # legs 2,4 touch down at 0.5 + 1/2 k: at k = 0 exactly the two pairs hand over at 0.5
+    # and at 0 (valid); for any k > 0 nobody stands on [0.5, 0.5 + 1/2 k)
+    res = gaitdsl.check([_write(tmp_path, "period 1 s\noffset 0 (0.5 + 0.5 k) 0 (0.5 + 0.5 k)\nduty 0.5\n"
+                                "shape hip = buehler(sweep 40 deg, center 0 deg)").as_posix()])
+    assert _valid_set(res) == [(Fraction(0), Fraction(0), True, True)]
+    assert "valid for k in {0}" in res.families["f"].summary_lines()[0]
+
+
+def test_a_wholly_valid_family_has_no_error(tmp_path):
+    res = gaitdsl.check([_write(tmp_path, "period 1 s + 1 s k\noffset 0 (0.5 + 0.1 k) 0 (0.5 + 0.1 k)\n"
+                                "duty 0.7 + 0.1 k\nshape hip = buehler(sweep 40 deg, center 0 deg)").as_posix()])
+    assert not res.errors
+    assert _valid_set(res) == [(Fraction(0), Fraction(1), True, True)]
+    assert res.families["f"].summary_lines()[0].endswith("valid for every k in [0, 1]")
+
+
+def _member_valid(tmp_path: Path, body: str, value: Fraction) -> bool:
+    f = _write(tmp_path, body, f"gait m = f(k = {value.numerator}/{value.denominator})\n")
+    res = gaitdsl.check([f.as_posix()])
+    m = res.gaits.get("m")
+    return m is not None and m.stance.valid and not [d for d in res.errors if d.code not in ("G320", "G366")]
+
+
+def _inside(vs, x: Fraction) -> bool:
+    return any((a < x or a == x and ai) and (x < b or x == b and bi) for a, b, ai, bi in vs)
+
+
+ORACLE_BODIES = [
+    TRIPOD,
+    "period 1 s\noffset 0 (1/4 + 1/2 k) (1/2 - 1/3 k) (3/4 + 1/5 k)\nduty (0.3 + 0.4 k) 0.55 (0.6 - 0.3 k) 0.5\n"
+    "shape hip = buehler(sweep 40 deg, center 0 deg)",
+    "period 1 s\noffset 0.5\nduty 0.5\nleg 3 offset 0\nleg 1 stance (0.1 k) -> (0.3 + 0.2 k), 0.5 -> 0.9\n"
+    "shape hip = buehler(sweep 40 deg, center 0 deg)",
+]
+
+
+@pytest.mark.parametrize("body", ORACLE_BODIES, ids=["tripod", "wave", "windows"])
+def test_valid_set_agrees_with_each_members_own_check(tmp_path, body):
+    res = gaitdsl.check([_write(tmp_path, body).as_posix()])
+    fam = res.families["f"]
+    vs = _valid_set(res)
+    rng = random.Random(7)
+    values = {Fraction(rng.randint(0, 997), 997) for _ in range(40)} | set(fam.family.breakpoints)
+    values |= {b + e for b in fam.family.breakpoints for e in (Fraction(1, 10**6), -Fraction(1, 10**6))
+               if 0 <= b + e <= 1}
+    for x in sorted(values):
+        assert _member_valid(tmp_path, body, x) == _inside(vs, x), f"k = {x}"
+
+
+def test_several_members_and_their_transitions_are_ordinary_gaits(tmp_path):
+    f = _write(tmp_path, TRIPOD, "gait a = f(k = 0)\ngait b = f(k = 1/2)\n")
+    res = gaitdsl.check([f.as_posix()])
+    assert set(res.gaits) == {"a", "b"} and all(res.gaits[n].stance.valid for n in "ab")
+    assert res.reported == ["a", "b"] and res.reported_families == ["f"]
+
+
+# ------------------------------------------------------------------ commands and the formatter
+
+def test_check_validity_json_and_text(tmp_path):
+    f = _write(tmp_path, TRIPOD, "gait a = f(k = 0)\n")
+    r = run_gaitc("check", "validity", "--format", "json", f.as_posix())
+    assert r.returncode == 1
+    doc = json.loads(r.stdout)
+    fam = [x for x in doc["reports"] if x["kind"] == "family"]
+    assert fam and fam[0]["valid_set"] == [{"min": "0", "max": "1/2", "min_included": True, "max_included": True}]
+    r = run_gaitc("check", "validity", f.as_posix())
+    assert "family f: valid for k in [0, 0.5]; at k = 0.75" in r.stdout
+    assert "error[G366]" in r.stderr and "^" in r.stderr
+
+
+@pytest.mark.parametrize("path", sorted(DATA.glob("*.gait")), ids=lambda p: p.name)
+def test_fmt_keeps_a_family_file_idempotent_and_its_meaning(path, tmp_path):
+    text = path.read_text(encoding="utf-8")
+    once = format_source(text, source=path.name).text
+    assert once is not None and format_source(once, source=path.name).text == once
+    out = tmp_path / path.name
+    out.write_text(once, encoding="utf-8")
+    a, b = gaitdsl.check([path.as_posix()]), gaitdsl.check([out.as_posix()])
+    assert [f.report() | {"source": ""} for f in a.families.values()] == \
+        [f.report() | {"source": ""} for f in b.families.values()]
+    assert {n: g.report()["validity"] for n, g in a.gaits.items()} == \
+        {n: g.report()["validity"] for n, g in b.gaits.items()}
