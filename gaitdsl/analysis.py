@@ -331,12 +331,19 @@ class FamilyAnalysis:
     kind: ClassVar[Literal["family"]] = "family"
 
     family: Family
-    pieces: list[Piece]
+    pieces: list[Piece]  # one parameter: the range in pieces
     diagnostics: list[Diagnostic] = field(default_factory=list)
+    # two parameters: the first member found invalid (point, why), None when the box is valid
+    counterexample: tuple[tuple[Fraction, ...], str] | None = None
 
     @property
     def name(self) -> str:
         return self.family.name
+
+    @property
+    def decided(self) -> bool:
+        """Whether gaitc decided the family's validity (one or two parameters)."""
+        return len(self.family.params) <= 2
 
     @property
     def valid_set(self) -> list[Range]:
@@ -350,7 +357,8 @@ class FamilyAnalysis:
 
     @property
     def ok(self) -> bool:
-        return all(p.valid for p in self.pieces)
+        """Every member over the whole range (box) is valid; False when not decided."""
+        return self.decided and all(p.valid for p in self.pieces) and self.counterexample is None
 
     def report(self) -> dict[str, Any]:
         from .report import family_report
@@ -378,7 +386,7 @@ def _runs(pieces: list[Piece], key, keep) -> list[Range]:
 
 
 def _piece(probe: Probe, lo: Fraction, hi: Fraction, closed: bool) -> Piece:
-    x = probe.point[0]
+    x = probe.point[0]  # (two parameters: the first; the caller keeps the point)
     g = probe.gait
     if g is None:
         return Piece(lo, hi, closed, closed, False, None, probe.problem, x)
@@ -395,6 +403,8 @@ def analyse_family(family: Family) -> FamilyAnalysis:
     """The valid set of a one-parameter family from its members at the breakpoints and
     between them (`check.family`): exact, since nothing that decides validity changes
     inside a cell."""
+    if len(family.params) != 1:
+        return _analyse_box(family)
     bps, probes = family.breakpoints, family.probes
     pieces = []
     for k, probe in enumerate(probes):
@@ -412,6 +422,26 @@ def analyse_family(family: Family) -> FamilyAnalysis:
                                     _family_hint(out), (f"the range is declared at {p.span.file}:{p.span.line}:"
                                                         f"{p.span.column}: {p.name} in [{fmt_value(p.lo)}, "
                                                         f"{fmt_value(p.hi)}]",)))
+    return out
+
+
+def _analyse_box(family: Family) -> FamilyAnalysis:
+    """A two-parameter family: valid when the member on every face is; else the first
+    invalid member found, as a counterexample."""
+    out = FamilyAnalysis(family, [])
+    if len(family.params) != 2:
+        return out
+    for probe in family.probes:
+        piece = _piece(probe, Fraction(0), Fraction(0), True)
+        if not piece.valid:
+            out.counterexample = (probe.point, piece.why or "invalid")
+            break
+    if out.counterexample is not None:
+        from .report import family_summary_line
+
+        out.diagnostics.append(diag(codes.FAMILY_INVALID, family_summary_line(out).split(": ", 1)[1], family.span,
+                                    "narrow the ranges to one of the valid boxes, or change the values so the rule "
+                                    "holds for every member"))
     return out
 
 

@@ -92,7 +92,7 @@ def check(paths: list[str], *, transitions: bool = True) -> Result:
 
         for name, t in checked.transitions.items():
             res.analyses[name] = analyse_transition(t, gaits)
-    res.families.update({name: analyse_family(f) for name, f in checked.families.items() if len(f.params) == 1})
+    res.families.update({name: analyse_family(f) for name, f in checked.families.items()})
     for key in program.roots:
         for name in checked.declared_in(key):
             if name in res.analyses and name not in res.reported:

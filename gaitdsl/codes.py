@@ -272,6 +272,11 @@ UNKNOWN_FAMILY = ErrorCode(
     'G367', 'unknown family', 'error',
     'gait left = clim(turn = -1)',
     'Name a family declared in this file or in one it imports.')
+FAMILY_NOT_DECIDED = ErrorCode(
+    'G368', 'the validity of a family of more than two parameters is not decided', 'warning',
+    'family f(a in [0, 1], b in [0, 1], c in [0, 1]) on r { … }',
+    'gaitc decides families of one or two parameters exactly; check the members you use one by one, or fix all '
+    'but two parameters.')
 
 # ---- G4xx: transitions
 

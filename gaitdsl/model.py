@@ -239,7 +239,9 @@ class Family:
 
     With one parameter, `breakpoints` are the sorted values in [lo, hi] where an event order,
     or a value's side of 0 or 1, can change, `lo` and `hi` among them; `probes` hold the
-    member at each breakpoint and at the midpoint between each two, in order."""
+    member at each breakpoint and at the midpoint between each two, in order. With two,
+    `probes` hold a member on every face of the arrangement of lines where that happens
+    (docs/families.md), and `boxes` valid boxes when the whole box is not valid."""
 
     name: str
     source: str
@@ -250,3 +252,5 @@ class Family:
     breakpoints: tuple[Fraction, ...]
     probes: tuple[Probe, ...]
     rule: Rule
+    # two parameters: valid boxes ((lo, hi) per parameter), when the whole box is not valid
+    boxes: tuple[tuple[tuple[Fraction, Fraction], ...], ...] = ()

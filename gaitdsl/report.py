@@ -195,11 +195,37 @@ def family_report(a) -> dict:
         "source": f.source,
         "parameters": [{"name": p.name, "min": _exact(p.lo), "max": _exact(p.hi)} for p in f.params],
         "valid": a.ok,
+        "decided": a.decided,
+        **(_one_parameter(a) if len(f.params) == 1 else _box_json(a)),
+    }
+
+
+def _one_parameter(a) -> dict:
+    return {
         "valid_set": [_range_json(r) for r in a.valid_set],
         "class_by_interval": [{**_range_json(r), "class": r.class_name, "valid": r.valid}
                               for r in a.class_by_interval],
-        "breakpoints": [_exact(b) for b in f.breakpoints],
+        "breakpoints": [_exact(b) for b in a.family.breakpoints],
     }
+
+
+def _box_json(a) -> dict:
+    f = a.family
+    ce = a.counterexample
+    return {
+        "counterexample": None if ce is None else {
+            "point": {p.name: _exact(x) for p, x in zip(f.params, ce[0], strict=True)}, "reason": ce[1]},
+        "valid_boxes": [[{"name": p.name, "min": _exact(lo), "max": _exact(hi)}
+                         for p, (lo, hi) in zip(f.params, box, strict=True)] for box in f.boxes],
+        "members_checked": len(f.probes),
+    }
+
+
+def _box_text(f, box) -> str:
+    from .analysis import fmt_value
+
+    return ", ".join(f"{p.name} in [{fmt_value(lo)}, {fmt_value(hi)}]" for p, (lo, hi) in zip(f.params, box,
+                                                                                           strict=True))
 
 
 def family_summary_line(a) -> str:
@@ -207,6 +233,8 @@ def family_summary_line(a) -> str:
     from .analysis import fmt_value
 
     f = a.family
+    if len(f.params) != 1:
+        return _box_summary(a)
     p = f.params[0]
     vs = a.valid_set
     if a.ok:
@@ -215,6 +243,21 @@ def family_summary_line(a) -> str:
     head = f"family {f.name}: valid for {p.name} in {where}" if vs else f"family {f.name}: valid for no {p.name}"
     bad = _first_failure(a)
     return f"{f.source}: {head}; at {p.name} = {fmt_value(bad.point)} {bad.why}"
+
+
+def _box_summary(a) -> str:
+    from .analysis import fmt_value
+
+    f = a.family
+    whole = _box_text(f, [(p.lo, p.hi) for p in f.params])
+    if not a.decided:
+        return f"{f.source}: family {f.name}: not decided ({len(f.params)} parameters)"
+    if a.counterexample is None:
+        return f"{f.source}: family {f.name}: valid for every {whole}"
+    point, why = a.counterexample
+    at = ", ".join(f"{p.name} = {fmt_value(x)}" for p, x in zip(f.params, point, strict=True))
+    boxes = "; ".join(_box_text(f, b) for b in f.boxes) or "none"
+    return f"{f.source}: family {f.name}: not valid for every {whole}; at {at} {why}; valid boxes: {boxes}"
 
 
 def _first_failure(a):

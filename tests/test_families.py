@@ -223,3 +223,54 @@ def test_fmt_keeps_a_family_file_idempotent_and_its_meaning(path, tmp_path):
         [f.report() | {"source": ""} for f in b.families.values()]
     assert {n: g.report()["validity"] for n, g in a.gaits.items()} == \
         {n: g.report()["validity"] for n, g in b.gaits.items()}
+
+
+# ------------------------------------------------------------------ two parameters
+
+TWO = ("period 1 s\noffset 0 (0.5 + 0.2 q) 0 (0.5 + 0.2 q)\nduty 0.6 - 0.2 k\n"
+       "shape hip = buehler(sweep 40 deg, center 0 deg)")  # valid exactly where k + q <= 1/2
+
+
+def _member2(tmp_path: Path, body: str, k: Fraction, q: Fraction, params: str) -> bool:
+    f = _write(tmp_path, body, f"gait m = f(k = {k.numerator}/{k.denominator}, q = {q.numerator}/{q.denominator})\n",
+               params)
+    res = gaitdsl.check([f.as_posix()])
+    m = res.gaits.get("m")
+    return m is not None and m.stance.valid
+
+
+def test_two_parameters_counterexample_and_valid_boxes_are_members_own_verdicts(tmp_path):
+    params = "k in [0, 1], q in [0, 1]"
+    res = gaitdsl.check([_write(tmp_path, TWO, "", params).as_posix()])
+    rep = res.families["f"].report()
+    assert rep["valid"] is False and rep["decided"] is True
+    ce = rep["counterexample"]
+    k, q = Fraction(ce["point"]["k"]), Fraction(ce["point"]["q"])
+    assert k + q > Fraction(1, 2) and not _member2(tmp_path, TWO, k, q, params)
+    assert "stance 0 < 2" in ce["reason"]
+    assert rep["valid_boxes"]
+    rng = random.Random(3)
+    for box in rep["valid_boxes"]:
+        (k0, k1), (q0, q1) = [(Fraction(b["min"]), Fraction(b["max"])) for b in box]
+        assert k1 + q1 <= Fraction(1, 2)  # inside the true valid region, corner included
+        for _ in range(5):
+            kk = k0 + (k1 - k0) * Fraction(rng.randint(0, 100), 100)
+            qq = q0 + (q1 - q0) * Fraction(rng.randint(0, 100), 100)
+            assert _member2(tmp_path, TWO, kk, qq, params)
+    assert [d.code for d in res.errors] == ["G366"]
+
+
+@pytest.mark.parametrize("params,valid", [("k in [0, 1/4], q in [0, 1/4]", True),
+                                          ("k in [0, 1/4], q in [0, 0.251]", False)])
+def test_two_parameters_the_whole_box_exactly(tmp_path, params, valid):
+    # the second box pokes past k + q = 1/2 only in a sliver of area 1/2000000 at a corner
+    res = gaitdsl.check([_write(tmp_path, TWO, "", params).as_posix()])
+    assert res.families["f"].ok is valid
+    assert bool(res.errors) is not valid
+
+
+def test_three_parameters_are_not_decided_and_say_so(tmp_path):
+    res = gaitdsl.check([_write(tmp_path, TWO, "gait m = f(k = 0, q = 0, z = 0)\n",
+                                "k in [0, 1], q in [0, 1], z in [0, 1]").as_posix()])
+    assert [d.code for d in res.diagnostics] == ["G368"]
+    assert not res.families["f"].ok and res.gaits["m"].stance.valid

@@ -19,6 +19,8 @@ from .gait import gait
 from .names import did_you_mean, lookup, robot_ref
 
 MAX_BREAKPOINTS = 10_000  # per family: beyond it the member checks would take minutes
+MAX_PROBES = 20_000  # members checked for a two-parameter family (each a full gait check)
+MAX_BOXES = 8  # valid boxes reported for a two-parameter family
 
 
 def exact_text(x: Fraction) -> str:
@@ -221,10 +223,175 @@ def family(ctx: Context, d: ast.FamilyDecl) -> Family | None:
                        for x in ds)
             return None
         probes = tuple(p for p, _ in checked)
+        boxes: tuple = ()
+    elif len(params) == 2:
+        bps = []
+        plane = _Plane(ctx, d, names, key, _lines(events, atoms, params))
+        box = ((params[0].lo, params[0].hi), (params[1].lo, params[1].hi))
+        points = plane.faces(box)
+        if points is None:
+            col.add(codes.FAMILY_INVALID, f"family {d.name.text!r} has more than {MAX_PROBES} faces in its "
+                    "parameter box where its events change order", d.name.span, "narrow the parameters' ranges")
+            return None
+        probes = tuple(plane.probe(x) for x in points)
+        if all(p.gait is None for p in probes):
+            return _no_member(ctx, d, names, key, probes[0].point)
+        boxes = () if all(plane.valid(x) for x in points) else plane.valid_boxes(box, points)
     else:
-        bps, probes = [], ()
+        col.add(codes.FAMILY_NOT_DECIDED, f"family {d.name.text!r} has {len(params)} parameters: gaitc decides the "
+                "validity of families of one or two parameters", d.span,
+                "check members (`gait m = F(…)`) one by one, or fix all but two parameters")
+        bps, probes, boxes = [], (), ()
     return Family(name=d.name.text, source=ctx.display(key), span=d.name.span, robot=robot, params=params,
-                  events=events, breakpoints=tuple(bps), probes=probes, rule=robot.rule)
+                  events=events, breakpoints=tuple(bps), probes=probes, rule=robot.rule, boxes=boxes)
+
+
+def _no_member(ctx: Context, d: ast.FamilyDecl, names: list[str], key: str, point: tuple[Fraction, ...]) -> None:
+    """No member is a gait: its errors, where they are written."""
+    _, ds = _probe(ctx, d, names, point, key)
+    ctx.col.extend(diag(x.code, x.message, x.span, x.hint,
+                        (*x.notes, f"in family {d.name.text!r} at {_at_text(names, point)}: no member is a gait"))
+                   for x in ds)
+
+
+# ------------------------------------------------------------------ two parameters
+# The lines a·p = c of the parameter plane where two events meet (mod 1), an event crosses
+# the cycle's origin, or a value crosses 0 or 1: validity is constant on each face (vertex,
+# edge, open cell) of their arrangement, so one member per face decides the box exactly.
+
+Line = tuple[Fraction, Fraction, Fraction]  # a x + b y = c, scaled so the first nonzero of a, b is 1
+
+
+def _norm(a: Fraction, b: Fraction, c: Fraction) -> Line:
+    k = a if a != 0 else b
+    return (a / k, b / k, c / k)
+
+
+def _lines(events: tuple[tuple[Affine, ...], ...], atoms: list[Affine], params: tuple[Param, ...]) -> list[Line]:
+    (x0, x1), (y0, y1) = (params[0].lo, params[0].hi), (params[1].lo, params[1].hi)
+    out: set[Line] = set()
+
+    def add(f: Affine, values: range | tuple[int, ...]) -> None:
+        a, b = f.coefs
+        if a == 0 and b == 0:
+            return
+        for k in values:
+            out.add(_norm(a, b, k - f.const))
+
+    def whole(f: Affine) -> range:
+        corners = [f.at((x, y)) for x in (x0, x1) for y in (y0, y1)]
+        return range(math.ceil(min(corners)), math.floor(max(corners)) + 1)
+
+    flat = [e for leg in events for e in leg]
+    for i, e in enumerate(flat):
+        add(e, whole(e))
+        for f in flat[i + 1:]:
+            add(e - f, whole(e - f))
+    for a in atoms:
+        add(a, (0, 1))
+    return sorted(out)
+
+
+class _Plane:
+    """A two-parameter family's arrangement, and its members checked once per point."""
+
+    def __init__(self, ctx: Context, d: ast.FamilyDecl, names: list[str], key: str, lines: list[Line]):
+        self.ctx, self.d, self.names, self.key, self.lines = ctx, d, names, key, lines
+        self.cache: dict[tuple[Fraction, ...], Probe] = {}
+        self.checked = 0
+
+    def probe(self, x: tuple[Fraction, ...]) -> Probe:
+        if x not in self.cache:
+            self.cache[x] = _probe(self.ctx, self.d, self.names, x, self.key)[0]
+        return self.cache[x]
+
+    def valid(self, x: tuple[Fraction, ...]) -> bool:
+        g = self.probe(x).gait
+        return g is not None and stance_valid(g)
+
+    def _critical(self, box) -> tuple[list[Line], list[Fraction], list[Fraction]]:
+        """The lines with the box's edges, and the sorted x and y coordinates of every vertex
+        of their arrangement inside the box (the box's corners among them)."""
+        (x0, x1), (y0, y1) = box
+        zero, one = Fraction(0), Fraction(1)
+        lines = [*self.lines, (zero, one, y0), (zero, one, y1), (one, zero, x0), (one, zero, x1)]
+        xs, ys = {x0, x1}, {y0, y1}
+        for i, (a, b, c) in enumerate(lines):
+            for a2, b2, c2 in lines[i + 1:]:
+                det = a * b2 - a2 * b
+                if det != 0:
+                    x, y = (c * b2 - c2 * b) / det, (a * c2 - a2 * c) / det
+                    if x0 <= x <= x1 and y0 <= y <= y1:
+                        xs.add(x)
+                        ys.add(y)
+        return lines, sorted(xs), sorted(ys)
+
+    def faces(self, box) -> list[tuple[Fraction, Fraction]] | None:
+        """A point on every face of the arrangement inside `box` (with the box's own edges):
+        on the vertical through each vertex and half-way between two such verticals, every
+        crossing with a line and the midpoint between two crossings. Between two verticals
+        no lines cross, so each open cell and each edge meets a half-way vertical, and every
+        vertex and vertical edge lies on a vertical through a vertex."""
+        (x0, x1), (y0, y1) = box
+        lines, cols, _ = self._critical(box)
+        verticals = sorted(cols + [(u + v) / 2 for u, v in zip(cols, cols[1:], strict=False)])
+        out: list[tuple[Fraction, Fraction]] = []
+        for x in verticals:
+            ys = sorted({y0, y1} | {(c - a * x) / b for a, b, c in lines if b != 0 and y0 <= (c - a * x) / b <= y1})
+            out += [(x, y) for y in ys] + [(x, (u + v) / 2) for u, v in zip(ys, ys[1:], strict=False)]
+            if len(out) > MAX_PROBES:
+                return None
+        return out
+
+    def box_valid(self, box) -> bool:
+        pts = self.faces(box)
+        return pts is not None and all(self.valid(p) for p in pts)
+
+    def valid_boxes(self, box, points) -> tuple:
+        """Valid boxes on the grid of the probes' coordinates (vertices and the midpoints between
+        them): from each valid point not yet covered, the grid cell above and right of it grown
+        one grid step at a time, in each direction while the box stays valid (each box decided
+        exactly, as the whole box is)."""
+        xs, ys = sorted({p[0] for p in points}), sorted({p[1] for p in points})
+        found: list = []
+        for sx, sy in (p for p in points if self.valid(p)):
+            if len(found) >= MAX_BOXES:
+                break
+            if any(bx[0][0] <= sx <= bx[0][1] and bx[1][0] <= sy <= bx[1][1] for bx in found):
+                continue
+            i = max(k for k, x in enumerate(xs) if x <= sx)
+            j = max(k for k, y in enumerate(ys) if y <= sy)
+            at = [i, min(i + 1, len(xs) - 1), j, min(j + 1, len(ys) - 1)]  # grid indices lo x, hi x, lo y, hi y
+
+            def box_of(k: list[int]):
+                return ((xs[k[0]], xs[k[1]]), (ys[k[2]], ys[k[3]]))
+
+            if not self.box_valid(box_of(at)):
+                continue
+            grown = True
+            while grown:
+                grown = False
+                for side, step in ((0, -1), (1, 1), (2, -1), (3, 1)):
+                    trial = list(at)
+                    trial[side] += step
+                    if not (0 <= trial[side] < (len(xs) if side < 2 else len(ys))):
+                        continue
+                    if self.box_valid(box_of(trial)):
+                        at, grown = trial, True
+            found.append(box_of(at))
+        return tuple(found)
+
+
+def stance_valid(g: Gait) -> bool:
+    """Whether the rule of `g` holds at every phase (the exact sweep `analysis` makes)."""
+    from ..rules import Always, Evaluator
+    from ..stance import sweep
+
+    if isinstance(g.rule, Always):
+        return True
+    ev = Evaluator(g.rule, g.robot.positions, g.robot.com)
+    intervals = sweep([g.stance_pieces(i) for i in range(len(g.robot.legs))], Fraction(0), Fraction(1))
+    return all(ev.holds(iv.mask) for iv in intervals)
 
 
 def member(ctx: Context, d: ast.MemberDecl) -> Gait | None:
