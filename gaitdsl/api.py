@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, cast
 
@@ -217,6 +218,133 @@ def compile_paths(paths: list[str], out_dir: str | Path = ".", formats: list[str
 
     write_all(outputs)
     return res, [p for p, _ in outputs]
+
+
+# ------------------------------------------------------------------ families
+
+def parse_assignments(text: str, flag: str) -> dict[str, str]:
+    """`turn=0.3,k=1/2` (the values of --at and --grid) as name -> value text."""
+    out: dict[str, str] = {}
+    for part in (x.strip() for x in text.split(",")):
+        name, eq, value = part.partition("=")
+        if not eq or not name.strip().isidentifier() or not value.strip():
+            raise UsageError(f"{flag} {text}: write NAME=VALUE pairs, e.g. {flag} turn=0.3")
+        if name.strip() in out:
+            raise UsageError(f"{flag} {text}: {name.strip()} is given twice")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def select_family(res: Result, wanted: str | None, path: str) -> FamilyAnalysis:
+    """The family a command works on: `wanted`, else the only one declared in the files named."""
+    names = res.reported_families
+    if wanted is not None:
+        if wanted not in res.families:
+            raise UsageError(f"--name {wanted}: no family of that name in {path} (families: {', '.join(names) or 'none'})")
+        return res.families[wanted]
+    if len(names) == 1:
+        return res.families[names[0]]
+    if not names:
+        raise UsageError(f"{path} declares no family (--at and --grid pick members of a family)")
+    raise UsageError(f"{path} declares {len(names)} families ({', '.join(names)}); choose one with --name")
+
+
+def _point(fa: FamilyAnalysis, values: dict[str, Fraction], flag: str) -> tuple[Fraction, ...]:
+    f = fa.family
+    names = [p.name for p in f.params]
+    for n in values:
+        if n not in names:
+            raise UsageError(f"{flag}: family {f.name!r} has no parameter {n!r} (parameters: {', '.join(names)})")
+    missing = [n for n in names if n not in values]
+    if missing:
+        raise UsageError(f"{flag}: give a value for {', '.join(missing)} of family {f.name!r}")
+    for p in f.params:
+        if not p.lo <= values[p.name] <= p.hi:
+            raise UsageError(f"{flag}: {p.name} = {values[p.name]} is outside its range [{p.lo}, {p.hi}]")
+    return tuple(values[n] for n in names)
+
+
+def _number(text: str, flag: str) -> Fraction:
+    try:
+        return Fraction(text)
+    except (ValueError, ZeroDivisionError):
+        raise UsageError(f"{flag}: {text!r} is not a number (write 0.3, -1 or 3/10)") from None
+
+
+def member_name(family: str, point: dict[str, Fraction]) -> str:
+    """The name of a family's member compiled with --at: `climb_turn_0p3`, `climb_turn_m1_2`
+    (for -1/2): letters, digits and `_`, so that it is a file name and a C identifier."""
+    from .check.family import exact_text
+
+    def part(x: Fraction) -> str:
+        return exact_text(x).replace("-", "m").replace("/", "_").replace(".", "p")
+
+    return "_".join([family, *(f"{n}_{part(x)}" for n, x in point.items())])
+
+
+def family_member(res: Result, fa: FamilyAnalysis, at: str, flag: str = "--at") -> str:
+    """Add the member of `fa` at the point `at` (`turn=0.3`) to `res` as a reported gait, its
+    diagnostics with it, and return its name; `res` then compiles it as any gait."""
+    values = {n: _number(v, flag) for n, v in parse_assignments(at, flag).items()}
+    point = _point(fa, values, flag)
+    name = member_name(fa.name, dict(zip([p.name for p in fa.family.params], point, strict=True)))
+    assert fa.family.member is not None  # (every checked family can build its members)
+    g, ds = fa.family.member(name, point)
+    res.checked.diagnostics.extend(ds)
+    if g is not None:
+        res.analyses[name] = analyse(g)
+    res.reported = [name] if g is not None else []
+    return name
+
+
+def family_grid(res: Result, fa: FamilyAnalysis, grid: str, at: str | None,
+                samples: int, allow_invalid: bool) -> tuple[Path, Callable[[], bytes]] | None:
+    """The npz table of `fa` over a parameter grid (`turn=21`: 21 values from lo to hi; other
+    parameters fixed with `at`), as (file name, a function making its bytes); None when a member
+    of the grid is not a gait, or is invalid without `allow_invalid` (its diagnostics join `res`)."""
+    import numpy as np
+
+    from .compile import family_grid_npz
+
+    counts = parse_assignments(grid, "--grid")
+    fixed = {n: _number(v, "--at") for n, v in parse_assignments(at, "--at").items()} if at else {}
+    axes: list[tuple[str, list[Fraction]]] = []
+    params = {p.name: p for p in fa.family.params}
+    for n, c in counts.items():
+        if n not in params:
+            raise UsageError(f"--grid: family {fa.name!r} has no parameter {n!r} (parameters: {', '.join(params)})")
+        if n in fixed:
+            raise UsageError(f"--grid and --at both give {n}")
+        if not c.isdigit() or not 2 <= int(c) <= 1001:
+            raise UsageError(f"--grid {n}={c}: give a number of values from 2 to 1001")
+        p, k = params[n], int(c)
+        axes.append((n, [p.lo + (p.hi - p.lo) * i / (k - 1) for i in range(k)]))
+    cells = 1
+    for _, v in axes:
+        cells *= len(v)
+    if cells * samples * _cells_of(fa) > MAX_TABLE_VALUES:
+        raise UsageError(f"the grid table would hold {cells * samples * _cells_of(fa):,} values; the limit is "
+                         f"{MAX_TABLE_VALUES:,}: lower --samples or the grid")
+    tables, names = [], [p.name for p in fa.family.params]
+    for combo in np.ndindex(*[len(v) for _, v in axes]):
+        values = dict(fixed)
+        values.update({n: v[i] for (n, v), i in zip(axes, combo, strict=True)})
+        point = _point(fa, values, "--grid/--at")
+        assert fa.family.member is not None
+        g, ds = fa.family.member(member_name(fa.name, dict(zip(names, point, strict=True))), point)
+        res.checked.diagnostics.extend(ds)
+        if g is None:
+            return None
+        a = analyse(g)
+        res.checked.diagnostics.extend(a.diagnostics)
+        if not a.ok and not allow_invalid:
+            return None
+        tables.append(a.table(samples))
+    return Path(f"{fa.name}.npz"), functools.partial(family_grid_npz, axes, fixed, tables)
+
+
+def _cells_of(fa: FamilyAnalysis) -> int:
+    return len(fa.family.robot.legs) * max(1, len(fa.family.robot.joints))
 
 
 RULE_SOURCE = "--rule"  # the file name that `rule_from_text`'s diagnostics carry by default

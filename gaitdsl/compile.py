@@ -164,3 +164,36 @@ def verify_gait_table(a: GaitAnalysis, t: SampledTable) -> None:
                 raise TableError(f"leg {t.legs[i]} joint {joint.name} jumps {jumps.max():.3g} rad at sample {k}")
             if np.abs(t.velocity[:, i, j]).max() > a.curves[i][j].max_rate() * f * (1 + 1e-9) + 1e-9:
                 raise TableError(f"leg {t.legs[i]} joint {joint.name} velocity exceeds its exact bound")
+
+
+def family_grid_npz(axes: list[tuple[str, list[Fraction]]], fixed: dict[str, Fraction],
+                    tables: list[SampledTable]) -> bytes:
+    """A family's tables over a parameter grid, for players that interpolate (docs/formats.md):
+    `grid_<p>` per gridded parameter, `fixed_<p>` per fixed one, `phase`, and `position`,
+    `velocity` (grid…, samples, legs, joints) and `contact` (grid…, samples, legs), every member's
+    table verified against its exact model as `gait_table` verifies one."""
+    import io
+    import zipfile
+
+    shape = tuple(len(v) for _, v in axes)
+    t0 = tables[0]
+    arrays: dict[str, np.ndarray] = {f"grid_{n}": np.array([float(x) for x in v]) for n, v in axes}
+    arrays.update({f"fixed_{n}": np.array(float(x)) for n, x in fixed.items()})
+    arrays["phase"] = t0.grid.astype(np.float64)
+    for key in ("position", "velocity"):
+        arrays[key] = np.stack([getattr(t, key).astype(np.float64) for t in tables]).reshape(
+            shape + getattr(t0, key).shape)
+    arrays["contact"] = np.stack([t.contact.astype(np.uint8) for t in tables]).reshape(shape + t0.contact.shape)
+    arrays["period_s"] = np.array([t.period_s for t in tables]).reshape(shape)
+    arrays["legs"] = np.array(t0.legs, dtype=str)
+    arrays["joints"] = np.array(t0.joints, dtype=str) if t0.joints else np.zeros(0, dtype="<U1")
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for name, arr in arrays.items():
+            member = io.BytesIO()
+            np.lib.format.write_array(member, np.ascontiguousarray(arr), allow_pickle=False)
+            info = zipfile.ZipInfo(name + ".npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            z.writestr(info, member.getvalue())
+    return buf.getvalue()

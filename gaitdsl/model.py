@@ -7,7 +7,8 @@ exact seconds, lengths exact metres (`Fraction`); angles are radians and speeds 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Literal
 
@@ -254,3 +255,6 @@ class Family:
     rule: Rule
     # two parameters: valid boxes ((lo, hi) per parameter), when the whole box is not valid
     boxes: tuple[tuple[tuple[Fraction, Fraction], ...], ...] = ()
+    # the member at a point, named NAME, as `gait NAME = F(…)` gives it: (gait, errors)
+    member: Callable[[str, tuple[Fraction, ...]], tuple[Gait | None, list]] | None = field(
+        default=None, compare=False, repr=False)

@@ -242,8 +242,14 @@ def family(ctx: Context, d: ast.FamilyDecl) -> Family | None:
                 "validity of families of one or two parameters", d.span,
                 "check members (`gait m = F(…)`) one by one, or fix all but two parameters")
         bps, probes, boxes = [], (), ()
+    def build(name: str, point: tuple[Fraction, ...]) -> tuple[Gait | None, list[Diagnostic]]:
+        with _isolated(ctx) as mine:
+            g = gait(ctx, _as_gait(d, ast.Name(name, d.name.span), dict(zip(names, point, strict=True)), d.span),
+                     key)
+        return g, mine.items
+
     return Family(name=d.name.text, source=ctx.display(key), span=d.name.span, robot=robot, params=params,
-                  events=events, breakpoints=tuple(bps), probes=probes, rule=robot.rule, boxes=boxes)
+                  events=events, breakpoints=tuple(bps), probes=probes, rule=robot.rule, boxes=boxes, member=build)
 
 
 def _no_member(ctx: Context, d: ast.FamilyDecl, names: list[str], key: str, point: tuple[Fraction, ...]) -> None:

@@ -20,6 +20,12 @@ def compile_cmd(
                                               "and transition); repeat for several (-f c -f yaml)."),
     samples: int = typer.Option(1000, "--samples", metavar="N", help="Samples per table."),
     allow_invalid: bool = typer.Option(False, "--allow-invalid", help="Compile invalid gaits too."),
+    at: str = typer.Option(None, "--at", metavar="P=V,...",
+                           help="Compile the member of the file's family at these parameter values (turn=0.3)."),
+    grid: str = typer.Option(None, "--grid", metavar="P=N,...",
+                             help="With -f npz: one table of the family over N values of each parameter, from its "
+                                  "lowest to its highest (turn=21); --at fixes the others."),
+    name: str = typer.Option(None, "--name", metavar="FAMILY", help="The family, when the file has several."),
 ) -> None:
     """Write checked lookup tables, DIR/NAME.EXT per gait or transition, atomically (-f ocs2: DIR/gait.info)."""
 
@@ -29,6 +35,25 @@ def compile_cmd(
 
         check_out_folder(out, "-o")
         res = check(paths)
+        if grid is not None or at is not None:
+            from ..api import family_grid, family_member, select_family
+
+            fa = select_family(res, name, " ".join(paths))
+            res.checked.diagnostics.items[:] = [d for d in res.checked.diagnostics.items if d.span is None
+                                                or d.code != "G366"]  # (the member's own check decides)
+            res.families = {}
+            if grid is not None:
+                if [f.value for f in formats] != ["npz"]:
+                    raise UsageError("--grid writes one npz table: give -f npz")
+                made = family_grid(res, fa, grid, at, samples, allow_invalid)
+                emit_diagnostics(res, Fmt.text)
+                if made is None or blocking_errors(res, allow_invalid):
+                    typer.echo("gaitc: nothing written", err=True)
+                    return 1
+                write_all([(out / made[0], made[1])])
+                typer.echo(f"wrote {out / made[0]}")
+                return 0
+            family_member(res, fa, at)
         outputs = compile_outputs(res, out, [f.value for f in formats], samples, allow_invalid)
         emit_diagnostics(res, Fmt.text)
         if blocking_errors(res, allow_invalid):
