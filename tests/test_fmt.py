@@ -384,5 +384,6 @@ def test_a_generated_transition_is_already_formatted(tmp_path):
 def test_the_documented_example_is_in_the_canonical_layout():
     text = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
     section = text[text.index("## 9. Formatting"):]
+    section = section[:section.find("\n## ", 1)]  # up to the next section
     (example,) = re.findall(r"```gait\n(.*?)```", section, re.S)
     assert _fmt(example) == example
