@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal, Protocol
 
 from . import codes
 from .errors import Diagnostic, Span, diag
-from .model import Family, Gait, Probe, Robot
+from .model import Family, Gait, Probe, Robot, Shape, Step
 from .rules import Evaluator, rule_text
 from .shapes import Curve, ShapeProblem, build_leg_curve
 from .stance import Interval, class_name, sweep
@@ -335,6 +335,7 @@ class FamilyAnalysis:
     diagnostics: list[Diagnostic] = field(default_factory=list)
     # two parameters: the first member found invalid (point, why), None when the box is valid
     counterexample: tuple[tuple[Fraction, ...], str] | None = None
+    joints: list[JointOverRange] = field(default_factory=list)  # one parameter: each joint over the range
 
     @property
     def name(self) -> str:
@@ -356,9 +357,14 @@ class FamilyAnalysis:
         return _runs(self.pieces, lambda p: (p.valid, p.class_name), keep=lambda p: True)
 
     @property
-    def ok(self) -> bool:
-        """Every member over the whole range (box) is valid; False when not decided."""
+    def stance_ok(self) -> bool:
+        """Every member over the whole range (box) satisfies the rule; False when not decided."""
         return self.decided and all(p.valid for p in self.pieces) and self.counterexample is None
+
+    @property
+    def ok(self) -> bool:
+        """`stance_ok`, and no member breaks a joint's limit (no error among `diagnostics`)."""
+        return self.stance_ok and not any(d.severity == "error" for d in self.diagnostics)
 
     def report(self) -> dict[str, Any]:
         from .report import family_report
@@ -414,7 +420,8 @@ def analyse_family(family: Family) -> FamilyAnalysis:
         else:
             pieces.append(_piece(probe, bps[k // 2], bps[k // 2 + 1], False))
     out = FamilyAnalysis(family, pieces)
-    if not out.ok:
+    out.joints = family_joints(family)
+    if not out.stance_ok:
         from .report import family_summary_line
 
         p = family.params[0]
@@ -422,7 +429,262 @@ def analyse_family(family: Family) -> FamilyAnalysis:
                                     _family_hint(out), (f"the range is declared at {p.span.file}:{p.span.line}:"
                                                         f"{p.span.column}: {p.name} in [{fmt_value(p.lo)}, "
                                                         f"{fmt_value(p.hi)}]",)))
+    out.diagnostics.extend(_joint_diagnostics(family, out.joints))
     return out
+
+
+@dataclass(frozen=True)
+class JointOverRange:
+    """One joint of a one-parameter family over its whole range (docs/families.md, "Joints").
+
+    `max_speed` is the supremum of the joint's speed over every member of the range, exact up
+    to float rounding, where every leg plays a buehler clock or linear keyframes and has one
+    stance window (the speed of each curve segment is then (affine)/(affine · affine) in the
+    parameter, maximised in closed form on each cell); None where it is not proven (cubic
+    keyframes, legs with several windows). `fastest` is the fastest member checked (a lower
+    bound, reached at `fastest_at`). The angle range is over the keyframes' angles, each
+    affine in the parameter: exact for linear keyframes (a linear curve's extremes are
+    keyframes), keyframes only for cubic (`angles_exact` False: a spline may overshoot)."""
+
+    joint: str
+    max_speed: float | None  # rad/s, sup over the range; math.inf where a segment's duration reaches 0
+    max_speed_at: float | None  # the parameter value where it is reached (or approached)
+    fastest: float  # rad/s: the fastest member checked
+    fastest_at: float
+    lowest: float | None  # rad, limited joints
+    highest: float | None
+    angles_exact: bool
+    outside: tuple[tuple[float, float], ...] = ()  # parameter ranges where a keyframe is outside the joint's range
+
+
+@dataclass(frozen=True)
+class _Lerp:
+    """A family's member rebuilt at any parameter value from two members (every value of a
+    family is affine in its parameter, so each is the line through its two values)."""
+
+    g1: Gait
+    g2: Gait
+    q1: Fraction
+    q2: Fraction
+
+    def frac(self, a: Fraction, b: Fraction, p: Fraction) -> Fraction:
+        return a + (b - a) * (p - self.q1) / (self.q2 - self.q1)
+
+    def num(self, a: float | None, b: float | None, p: Fraction) -> float | None:
+        if a is None or b is None:
+            return None
+        return a + (b - a) * float((p - self.q1) / (self.q2 - self.q1))
+
+    def shape(self, i: int, j: int, p: Fraction) -> Shape:
+        s1, s2 = self.g1.shapes[i][j], self.g2.shapes[i][j]
+        keys = tuple((k1[0], self.frac(k1[1], k2[1], p), self.num(k1[2], k2[2], p))
+                     for k1, k2 in zip(s1.keys, s2.keys, strict=True))
+        return Shape(kind=s1.kind, sweep=self.num(s1.sweep, s2.sweep, p), center=self.num(s1.center, s2.center, p),
+                     keys=keys, span=s1.span)  # type: ignore[arg-type]
+
+    def period(self, p: Fraction) -> Fraction:
+        return self.frac(self.g1.period, self.g2.period, p)
+
+    def duty(self, i: int, p: Fraction) -> Fraction:
+        return self.frac(self.g1.duties[i], self.g2.duties[i], p)
+
+    def curve(self, i: int, j: int, p: Fraction, joint) -> Curve | None:
+        d = self.duty(i, p)
+        if not 0 <= d <= 1:
+            return None
+        try:
+            return build_leg_curve(self.shape(i, j, p), (Step(Fraction(0), d, Fraction(1)),), joint)
+        except ShapeProblem:
+            return None
+
+
+def _lerp(family: Family) -> _Lerp | None:
+    """Two members that are gaits, as far apart as the probes allow; None when the shapes
+    cannot be paired (fewer than two gaits, or a leg with several windows)."""
+    gaits = [(p.point[0], p.gait) for p in family.probes if p.gait is not None]
+    if len(gaits) < 2:
+        return None
+    (q1, g1), (q2, g2) = gaits[0], gaits[-1]
+    if g1.windowed or g2.windowed:
+        return None
+    for r1, r2 in zip(g1.shapes, g2.shapes, strict=True):
+        for s1, s2 in zip(r1, r2, strict=True):
+            if s1.kind != s2.kind or len(s1.keys) != len(s2.keys):
+                return None
+    return _Lerp(g1, g2, q1, q2)
+
+
+def _sup_on_cell(n: tuple[float, float], w: tuple[float, float], t: tuple[float, float],
+                 a: float, b: float) -> tuple[float, float]:
+    """sup |N / (W T)| over the open cell (a, b) for affine N, W, T (each (value at 0, slope))
+    with W, T > 0 inside, and where: at the cell's ends (as limits) and where the derivative
+    vanishes, (βD₀ − αD₁) − 2αD₂ p − βD₂ p² = 0 for N = α + βp, D = W·T = D₀ + D₁p + D₂p²."""
+    (al, be), (w0, w1), (t0, t1) = n, w, t
+    d0, d1, d2 = w0 * t0, w0 * t1 + w1 * t0, w1 * t1
+
+    def at(p: float) -> float:
+        np_, wp, tp = al + be * p, w0 + w1 * p, t0 + t1 * p
+        scale = 1e-12 * max(1.0, abs(w0), abs(w1) * max(abs(a), abs(b), 1.0))
+        if wp > scale and tp > 0:
+            return abs(np_) / (wp * tp)
+        if abs(np_) <= 1e-12 * max(1.0, abs(al), abs(be)) and w1 != 0 and tp > 0:  # 0/0: N/W is the constant β/w₁
+            return abs(be / w1) / tp
+        return math.inf
+
+    cands = [a, b]
+    qa, qb, qc = -be * d2, -2 * al * d2, be * d0 - al * d1
+    if qa != 0:
+        disc = qb * qb - 4 * qa * qc
+        if disc >= 0:
+            r = math.sqrt(disc)
+            cands += [(-qb + r) / (2 * qa), (-qb - r) / (2 * qa)]
+    elif qb != 0:
+        cands.append(-qc / qb)
+    best = max(((at(p), p) for p in cands if a <= p <= b), key=lambda x: x[0])
+    return best
+
+
+def _fastest_checked(family: Family, j: int) -> tuple[float, float]:
+    """The fastest speed of joint `j` among the members checked (the probes), and where."""
+    joint, par = family.robot.joints[j], family.params[0]
+    fastest, at = 0.0, float(par.lo)
+    for probe in family.probes:
+        g = probe.gait
+        if g is None:
+            continue
+        for i in range(len(family.robot.legs)):
+            try:
+                rate = float(build_leg_curve(g.shapes[i][j], g.steps(i), joint).max_rate()) * float(g.frequency)
+            except ShapeProblem:
+                continue
+            if rate > fastest:
+                fastest, at = rate, float(probe.point[0])
+    return fastest, at
+
+
+def _speed_sup(lerp: _Lerp, i: int, j: int, joint, bps: tuple[Fraction, ...]) -> tuple[float, float]:
+    """sup of leg `i`'s joint `j` speed over the range: each breakpoint's member, and each open
+    cell in closed form (its segments are the same all over the cell, each with an affine
+    angle change N and width W, the period T affine: `_sup_on_cell`)."""
+    sup, sup_at = 0.0, float(bps[0])
+    for x in bps:
+        c, per = lerp.curve(i, j, x, joint), lerp.period(x)
+        if c is not None and per > 0 and (v := float(c.max_rate()) / float(per)) > sup:
+            sup, sup_at = v, float(x)
+    for a, b in zip(bps, bps[1:], strict=False):
+        p1, p2 = a + (b - a) / 3, a + 2 * (b - a) / 3
+        c1, c2 = lerp.curve(i, j, p1, joint), lerp.curve(i, j, p2, joint)
+        t1, t2 = float(lerp.period(p1)), float(lerp.period(p2))
+        if c1 is None or c2 is None or len(c1.starts) != len(c2.starts) or t1 <= 0 or t2 <= 0:
+            continue  # (no member there is a gait: the valid set says so)
+        x1, h = float(p1), float(p2 - p1)
+        t_aff = (t1 - (t2 - t1) / h * x1, (t2 - t1) / h)
+        n1 = (c1.coef[:, 1] + c1.slope) * c1.widths
+        n2 = (c2.coef[:, 1] + c2.slope) * c2.widths
+        for k in range(len(c1.starts)):
+            nb, wb = float(n2[k] - n1[k]) / h, float(c2.widths[k] - c1.widths[k]) / h
+            v, at = _sup_on_cell((float(n1[k]) - nb * x1, nb), (float(c1.widths[k]) - wb * x1, wb), t_aff,
+                                 float(a), float(b))
+            if v > sup:
+                sup, sup_at = v, at
+    return sup, sup_at
+
+
+def family_joints(family: Family) -> list[JointOverRange]:
+    """Each joint over the range of a one-parameter family (see `JointOverRange`)."""
+    robot, par = family.robot, family.params[0]
+    lerp = _lerp(family)
+    legs = range(len(robot.legs))
+    out = []
+    for j, joint in enumerate(robot.joints):
+        fastest, fastest_at = _fastest_checked(family, j)
+        sup: float | None = None
+        sup_at: float | None = None
+        lowest = highest = None
+        exact = True
+        outside: list[tuple[float, float]] = []
+        if lerp is not None and all(lerp.g1.shapes[i][j].kind != "cubic" for i in legs):
+            sup, sup_at = max(_speed_sup(lerp, i, j, joint, family.breakpoints) for i in legs)
+        if lerp is not None and joint.kind == "limited":
+            keys = [(k1[2], k2[2], lerp.g1.shapes[i][j].kind) for i in legs
+                    for k1, k2 in zip(lerp.g1.shapes[i][j].keys, lerp.g2.shapes[i][j].keys, strict=True)]
+            exact = all(kind == "linear" for *_, kind in keys)
+            vals = [v for v1, v2, _ in keys for x in (par.lo, par.hi) if (v := lerp.num(v1, v2, x)) is not None]
+            if vals:
+                lowest, highest = min(vals), max(vals)
+            if joint.lower is not None and joint.upper is not None:
+                outside = _outside(lerp, keys, par, joint.lower, joint.upper)
+        out.append(JointOverRange(joint.name, sup, sup_at, fastest, fastest_at, lowest, highest, exact,
+                                  tuple(outside)))
+    return out
+
+
+def _outside(lerp: _Lerp, keys, par, lower: float, upper: float) -> list[tuple[float, float]]:
+    """The parameter ranges (merged, in order) where some keyframe angle, affine in the
+    parameter, is outside [lower, upper] (with the checker's 1e-12 rad tolerance)."""
+    lo, hi = float(par.lo), float(par.hi)
+    spans = []
+    for v1, v2, _ in keys:
+        a0 = lerp.num(v1, v2, par.lo)
+        a1 = lerp.num(v1, v2, par.hi)
+        assert a0 is not None and a1 is not None
+        m = (a1 - a0) / (hi - lo) if hi > lo else 0.0
+        for bound, above in ((upper + 1e-12, True), (lower - 1e-12, False)):
+            bad0, bad1 = (a0 > bound, a1 > bound) if above else (a0 < bound, a1 < bound)
+            if bad0 and bad1:
+                spans.append((lo, hi))
+            elif bad0 or bad1:
+                x = lo + (bound - a0) / m
+                spans.append((lo, x) if bad0 else (x, hi))
+    spans.sort()
+    merged: list[tuple[float, float]] = []
+    for s in spans:
+        if merged and s[0] <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(merged[-1][1], s[1]))
+        else:
+            merged.append(s)
+    return merged
+
+
+def _joint_diagnostics(family: Family, joints: list[JointOverRange]) -> list[Diagnostic]:
+    """G310 where some member is too fast, G311 where some member's keyframes leave a
+    limited joint's range, G369 where the speed over the range is not proven within the
+    limit (each once, at the family)."""
+    from .model import Joint
+
+    by_name: dict[str, Joint] = {j.name: j for j in family.robot.joints}
+    p = family.params[0]
+    ds = []
+    for jr in joints:
+        joint = by_name[jr.joint]
+        if joint.max_speed is not None:
+            limit = joint.max_speed * (1 + 1e-12)
+            top, at = (jr.max_speed, jr.max_speed_at) if jr.max_speed is not None else (jr.fastest, jr.fastest_at)
+            if top is not None and top > limit:
+                reach = ("is unbounded (a segment's duration reaches 0)" if top == math.inf
+                         else f"reaches {top:.4g} rad/s")
+                ds.append(diag(codes.JOINT_TOO_FAST, f"family {family.name!r}, joint {jr.joint}: its speed {reach} "
+                               f"near {p.name} = {at:.6g}; its max speed is {joint.max_speed:.4g} rad/s",
+                               family.span, "lengthen the period where the parameter makes it short, or narrow the "
+                               "range"))
+            elif jr.max_speed is None:
+                ds.append(diag(codes.FAMILY_JOINT_BOUND, f"family {family.name!r}, joint {jr.joint}: its speed over "
+                               f"{p.name} in [{fmt_value(p.lo)}, {fmt_value(p.hi)}] is not proven within its max "
+                               f"speed {joint.max_speed:.4g} rad/s (cubic keyframes or several stance windows; the "
+                               f"fastest member checked reaches {jr.fastest:.4g} rad/s at {p.name} = "
+                               f"{jr.fastest_at:.6g})", family.span,
+                               "use linear keyframes or buehler() so gaitc can bound the speed over the range, or "
+                               "check the members you use one by one"))
+        if jr.outside:
+            lo, hi = float(p.lo), float(p.hi)  # a range's end inside (lo, hi) is a crossing, not itself outside
+            where = " ∪ ".join(("[" if a == lo else "(") + f"{a:.6g}, {b:.6g}" + ("]" if b == hi else ")")
+                               for a, b in jr.outside)
+            assert joint.lower is not None and joint.upper is not None
+            ds.append(diag(codes.JOINT_OUT_OF_RANGE, f"family {family.name!r}, joint {jr.joint}: for {p.name} in "
+                           f"{where} a keyframe is outside its range [{math.degrees(joint.lower):.4g}°, "
+                           f"{math.degrees(joint.upper):.4g}°]", family.span,
+                           "narrow the parameter's range, or the keyframe angles' dependence on it"))
+    return ds
 
 
 def _analyse_box(family: Family) -> FamilyAnalysis:

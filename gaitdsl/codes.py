@@ -295,6 +295,12 @@ FAMILY_NOT_DECIDED = ErrorCode(
     'family f(a in [0, 1], b in [0, 1], c in [0, 1]) on r { … }',
     'gaitc decides families of one or two parameters exactly; check the members you use one by one, or fix all '
     'but two parameters.')
+FAMILY_JOINT_BOUND = ErrorCode(
+    'G369', "a joint's speed over a family's range is not proven within its max speed", 'warning',
+    'family f(k in [0, 1]) on r { … shape crank = keyframes cubic { … stance 1: 40 deg + 20 deg k … } }',
+    "gaitc finds the exact top speed over the range for buehler() clocks and linear keyframes on legs with one "
+    "stance window; with cubic keyframes or several windows it checks only the members at the breakpoints. Use "
+    "linear keyframes or buehler(), or check the members you use one by one.")
 
 # ---- G4xx: transitions
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Literal
 
-from .errors import Span
+from .errors import Diagnostic, Span
 from .rules import Rule
 from .stance import leg_stance_pieces
 
@@ -280,5 +280,5 @@ class Family:
     # two parameters: valid boxes ((lo, hi) per parameter), when the whole box is not valid
     boxes: tuple[tuple[tuple[Fraction, Fraction], ...], ...] = ()
     # the member at a point, named NAME, as `gait NAME = F(…)` gives it: (gait, errors)
-    member: Callable[[str, tuple[Fraction, ...]], tuple[Gait | None, list]] | None = field(
+    member: Callable[[str, tuple[Fraction, ...]], tuple[Gait | None, list[Diagnostic]]] | None = field(
         default=None, compare=False, repr=False)

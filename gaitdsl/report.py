@@ -200,8 +200,24 @@ def family_report(a) -> dict:
     }
 
 
+def _finite(x: float | None) -> float | None:
+    return None if x is None or x in (float("inf"), float("-inf")) else x
+
+
+def _joint_json(j) -> dict:
+    import math
+
+    return {"joint": j.joint, "max_speed_rad_s": _finite(j.max_speed), "speed_proven": j.max_speed is not None,
+            "speed_unbounded": j.max_speed == math.inf, "max_speed_at": j.max_speed_at,
+            "fastest_member_rad_s": j.fastest, "fastest_member_at": j.fastest_at,
+            "min_deg": None if j.lowest is None else math.degrees(j.lowest),
+            "max_deg": None if j.highest is None else math.degrees(j.highest), "angles_exact": j.angles_exact,
+            "outside_range": [{"min": a, "max": b} for a, b in j.outside]}
+
+
 def _one_parameter(a) -> dict:
     return {
+        "joints": [_joint_json(j) for j in a.joints],
         "valid_set": [_range_json(r) for r in a.valid_set],
         "class_by_interval": [{**_range_json(r), "class": r.class_name, "valid": r.valid}
                               for r in a.class_by_interval],
@@ -237,8 +253,10 @@ def family_summary_line(a) -> str:
         return _box_summary(a)
     p = f.params[0]
     vs = a.valid_set
-    if a.ok:
-        return f"{f.source}: family {f.name}: valid for every {p.name} in [{fmt_value(p.lo)}, {fmt_value(p.hi)}]"
+    if a.stance_ok:
+        line = f"{f.source}: family {f.name}: valid for every {p.name} in [{fmt_value(p.lo)}, {fmt_value(p.hi)}]"
+        joints = [d.message.replace(f"family {f.name!r}, ", "") for d in a.diagnostics if d.severity == "error"]
+        return line + "".join(f"; but {m}" for m in joints)
     where = " ∪ ".join(r.text() for r in vs)
     head = f"family {f.name}: valid for {p.name} in {where}" if vs else f"family {f.name}: valid for no {p.name}"
     bad = _first_failure(a)

@@ -7,6 +7,7 @@ and checked by gaitc as any gait is."""
 from __future__ import annotations
 
 import json
+import math
 import random
 from fractions import Fraction
 from pathlib import Path
@@ -15,6 +16,7 @@ import pytest
 from conftest import run_gaitc
 
 import gaitdsl
+import gaitdsl.analysis
 from gaitdsl import ast, parse
 from gaitdsl.errors import GaitError
 from gaitdsl.fmt import format_source
@@ -114,8 +116,8 @@ def test_a_member_is_the_gait_written_out(tmp_path):
 
 
 def test_member_errors_point_into_the_family(tmp_path):
-    f = _write(tmp_path, "period 1 s\noffset 0 0.5 0 0.5\nduty 0.6 + 0.5 k\nshape hip = buehler(sweep 40 deg, center 0 deg)",
-               "gait m = f(k = 1)\n")
+    f = _write(tmp_path, "period 1 s\noffset 0 0.5 0 0.5\nduty 0.6 + 0.5 k\n"
+               "shape hip = buehler(sweep 40 deg, center 0 deg)", "gait m = f(k = 1)\n")
     res = gaitdsl.check([f.as_posix()])
     bad = [d for d in res.errors if d.code == "G305"]
     assert bad and bad[0].span.line == 5  # the duty line of the family, where the value is written
@@ -274,3 +276,113 @@ def test_three_parameters_are_not_decided_and_say_so(tmp_path):
                                 "k in [0, 1], q in [0, 1], z in [0, 1]").as_posix()])
     assert [d.code for d in res.diagnostics] == ["G368"]
     assert not res.families["f"].ok and res.gaits["m"].stance.valid
+
+
+# ------------------------------------------------------------------ joints over the range
+
+JOINTS = ("robot j { leg 1 leg 2 joint crank rotary max speed 20 rad/s joint wing limited(-10 deg, 40 deg)\n"
+          "valid when stance >= 1 }\n")
+
+
+def _joint_family(tmp_path: Path, period: str, wing: str, duty: str = "0.6 - 0.05 k",
+                  sweep: str = "40 deg + 20 deg k") -> Path:
+    f = tmp_path / "j.gait"
+    f.write_text(JOINTS + f"family f(k in [0, 1]) on j {{\n period {period}\n offset 0 0.5\n duty {duty}\n"
+                 f" shape crank = buehler(sweep {sweep}, center 0 deg)\n"
+                 f" shape wing = keyframes linear {{ stance 0: 0 deg stance 1: 0 deg flight 0.5: {wing} }}\n}}\n",
+                 encoding="utf-8")
+    return f
+
+
+def _member_speeds(res, k: Fraction) -> dict[str, float]:
+    """Each joint's fastest speed in the member at k (rad/s), from gaitc's own check of that gait."""
+    g, errors = res.families["f"].family.member("m", (k,))
+    assert g is not None, errors
+    a = gaitdsl.analysis.analyse(g)
+    f = float(g.frequency)
+    return {joint.name: max(a.curves[i][j].max_rate() * f for i in range(len(g.robot.legs)))
+            for j, joint in enumerate(g.robot.joints)}
+
+
+@pytest.mark.parametrize("period,duty,sweep", [
+    ("1 s - 0.4 s k", "0.45 + 0.1 k", "40 deg + 20 deg k"), ("0.6 s + 0.5 s k", "0.7 - 0.5 k", "40 deg + 20 deg k"),
+    ("1 s", "0.3 + 0.4 k", "40 deg + 20 deg k"),
+    ("0.5 s + 1 s k", "0.3 + 0.5 k", "10 deg + 100 deg k"),  # the fastest member is inside a cell, at k ≈ 0.3
+])
+def test_joint_speed_over_the_range_is_its_supremum(tmp_path, period, duty, sweep):
+    """The speed claimed over the range bounds every member's (breakpoints, random members, a
+    fine grid), and is reached: no member is faster, and one (where it says) is that fast."""
+    f = _joint_family(tmp_path, period, "30 deg", duty, sweep)
+    res = gaitdsl.check([f.as_posix()])
+    fam = res.families["f"]
+    rng = random.Random(5)
+    points = [*fam.family.breakpoints, *(Fraction(rng.randint(0, 10**6), 10**6) for _ in range(20)),
+              *(Fraction(i, 200) for i in range(201))]
+    speeds = [_member_speeds(res, k) for k in points]
+    for j in fam.joints:
+        assert j.max_speed is not None and j.max_speed_at is not None
+        fastest = max(s[j.joint] for s in speeds)
+        assert fastest <= j.max_speed * (1 + 1e-9), (j.joint, fastest, j.max_speed)
+        at = _member_speeds(res, Fraction(j.max_speed_at).limit_denominator(10**9))[j.joint]
+        assert at == pytest.approx(j.max_speed, rel=1e-6)
+        assert j.fastest <= j.max_speed * (1 + 1e-9)
+
+
+def test_the_closed_form_supremum_on_a_cell_matches_a_dense_grid():
+    """`_sup_on_cell` (sup |N / (W T)| for affine N, W, T on a cell) against 20001 points, for
+    random cells, some with the maximum inside the cell (where the derivative vanishes)."""
+    import numpy as np
+
+    rng = random.Random(11)
+    inside = 0
+    for _ in range(1000):
+        a, b = sorted(rng.uniform(-2, 2) for _ in range(2))
+        xs = np.linspace(a, b, 20001)
+
+        def positive(a: float, b: float) -> tuple[float, float]:  # an affine function > 0 on [a, b]
+            lo_val, hi_val = rng.uniform(0.05, 2), rng.uniform(0.05, 2)
+            slope = (hi_val - lo_val) / (b - a)
+            return lo_val - slope * a, slope
+
+        n, w, t = (rng.uniform(-3, 3), rng.uniform(-3, 3)), positive(a, b), positive(a, b)
+        sup, at = gaitdsl.analysis._sup_on_cell(n, w, t, a, b)
+        grid = np.abs(n[0] + n[1] * xs) / ((w[0] + w[1] * xs) * (t[0] + t[1] * xs))
+        assert grid.max() <= sup * (1 + 1e-9) and grid.max() >= sup * (1 - 1e-6)
+        assert a <= at <= b
+        inside += a + 1e-3 * (b - a) < at < b - 1e-3 * (b - a)
+    assert inside >= 5  # (the interior case is exercised)
+
+
+def test_joint_speed_reports_the_fastest_member_once(tmp_path):
+    res = gaitdsl.check([_joint_family(tmp_path, "1 s - 0.9 s k", "30 deg").as_posix()])
+    fast = [d for d in res.diagnostics if d.code == "G310"]
+    assert len(fast) == 1 and fast[0].severity == "warning" and "near k = 1;" in fast[0].message
+    crank = next(j for j in res.families["f"].joints if j.joint == "crank")
+    assert crank.max_speed == pytest.approx(_member_speeds(res, Fraction(1))["crank"], rel=1e-9)
+    assert res.families["f"].ok  # a warning, as for a gait: every member is valid
+
+
+def test_a_keyframe_leaving_the_joint_range_is_located_on_the_range(tmp_path):
+    """Keyframes are affine in the parameter: the members with one outside the joint's range
+    are a range, found exactly (here wing = 30° + 20° k > 40° for k > 1/2)."""
+    res = gaitdsl.check([_joint_family(tmp_path, "1 s", "30 deg + 20 deg k").as_posix()])
+    out = [d for d in res.errors if d.code == "G311"]
+    assert len(out) == 1 and "for k in (0.5, 1]" in out[0].message, [d.message for d in res.diagnostics]
+    wing = next(j for j in res.families["f"].joints if j.joint == "wing")
+    assert wing.angles_exact and wing.highest == pytest.approx(math.radians(50)) and wing.lowest == 0
+    assert wing.outside[0][0] == pytest.approx(0.5) and wing.outside[0][1] == 1
+    assert not res.families["f"].ok
+    report = res.families["f"].report()
+    assert report["joints"][1]["outside_range"][0]["max"] == 1 and report["valid"] is False
+
+
+def test_cubic_keyframes_are_not_proven_and_say_so(tmp_path):
+    f = _joint_family(tmp_path, "1 s", "30 deg").read_text(encoding="utf-8")
+    g = tmp_path / "c.gait"
+    crank = "keyframes cubic { stance 0: 0 deg stance 1: 40 deg + 20 deg k flight 0.5: 200 deg flight 1: 360 deg }"
+    g.write_text(f.replace("keyframes linear", "keyframes cubic")
+                 .replace("buehler(sweep 40 deg + 20 deg k, center 0 deg)", crank), encoding="utf-8")
+    res = gaitdsl.check([g.as_posix()])
+    crank = next(j for j in res.families["f"].joints if j.joint == "crank")
+    assert crank.max_speed is None and crank.fastest > 0
+    assert [d.code for d in res.diagnostics if d.code == "G369"] == ["G369"]
