@@ -304,7 +304,7 @@ def family_grid(res: Result, fa: FamilyAnalysis, grid: str, at: str | None,
     of the grid is not a gait, or is invalid without `allow_invalid` (its diagnostics join `res`)."""
     import numpy as np
 
-    from .compile import family_grid_npz
+    from .compile import family_grid_npz, family_schedule
 
     counts = parse_assignments(grid, "--grid")
     fixed = {n: _number(v, "--at") for n, v in parse_assignments(at, "--at").items()} if at else {}
@@ -325,7 +325,7 @@ def family_grid(res: Result, fa: FamilyAnalysis, grid: str, at: str | None,
     if cells * samples * _cells_of(fa) > MAX_TABLE_VALUES:
         raise UsageError(f"the grid table would hold {cells * samples * _cells_of(fa):,} values; the limit is "
                          f"{MAX_TABLE_VALUES:,}: lower --samples or the grid")
-    tables, names = [], [p.name for p in fa.family.params]
+    tables, members, names = [], [], [p.name for p in fa.family.params]
     for combo in np.ndindex(*[len(v) for _, v in axes]):
         values = dict(fixed)
         values.update({n: v[i] for (n, v), i in zip(axes, combo, strict=True)})
@@ -340,7 +340,9 @@ def family_grid(res: Result, fa: FamilyAnalysis, grid: str, at: str | None,
         if not a.ok and not allow_invalid:
             return None
         tables.append(a.table(samples))
-    return Path(f"{fa.name}.npz"), functools.partial(family_grid_npz, axes, fixed, tables)
+        members.append(g)
+    schedule = family_schedule(fa, axes, fixed, members)
+    return Path(f"{fa.name}.npz"), functools.partial(family_grid_npz, axes, fixed, tables, schedule)
 
 
 def _cells_of(fa: FamilyAnalysis) -> int:

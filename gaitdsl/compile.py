@@ -19,8 +19,8 @@ from fractions import Fraction
 
 import numpy as np
 
-from .analysis import GaitAnalysis
-from .model import Step
+from .analysis import FamilyAnalysis, GaitAnalysis
+from .model import Affine, Gait, Step
 from .stance import Interval
 
 DEFAULT_SAMPLES = 1000
@@ -166,18 +166,108 @@ def verify_gait_table(a: GaitAnalysis, t: SampledTable) -> None:
                 raise TableError(f"leg {t.legs[i]} joint {joint.name} velocity exceeds its exact bound")
 
 
+def _exact(x: Fraction) -> str:
+    return str(x.numerator) if x.denominator == 1 else f"{x.numerator}/{x.denominator}"
+
+
+def family_schedule(fa: FamilyAnalysis, axes: list[tuple[str, list[Fraction]]], fixed: dict[str, Fraction],
+                    members: list[Gait]) -> dict[str, np.ndarray]:
+    """What a player needs to steer a family over the gridded parameters (docs/formats.md,
+    "Family grids"): each leg's stance windows and the period as affine functions of them
+    (the fixed parameters folded into the constants), and the valid set as boxes, float and
+    exact. `members` are the grid's members, in grid order (the period's affine function is
+    read exactly off them: it is affine, so the first member and one step along each axis fix it)."""
+    fam = fa.family
+    names = [p.name for p in fam.params]
+    gridded = [n for n, _ in axes]
+    col = [names.index(n) for n in gridded]
+    shape = [len(v) for _, v in axes]
+
+    def restrict(a: Affine) -> tuple[Fraction, list[Fraction]]:
+        const = a.const + sum((a.coefs[names.index(n)] * v for n, v in fixed.items()), Fraction(0))
+        return const, [a.coefs[k] for k in col]
+
+    n_legs = len(fam.robot.legs)
+    windows = [len(ev) // 2 for ev in fam.events]
+    most = max(windows, default=0)
+    start_c, start_k = np.zeros((n_legs, most)), np.zeros((n_legs, most, len(axes)))
+    end_c, end_k = np.zeros((n_legs, most)), np.zeros((n_legs, most, len(axes)))
+    exact = np.full((n_legs, most, 2), "", dtype=object)
+    g0 = members[0]
+    for i, ev in enumerate(fam.events):
+        for w in range(len(ev) // 2):
+            for which, (c_arr, k_arr) in enumerate(((start_c, start_k), (end_c, end_k))):
+                c, ks = restrict(ev[2 * w + which])
+                c_arr[i, w] = float(c)
+                k_arr[i, w] = [float(x) for x in ks]
+                exact[i, w, which] = " ".join([_exact(c), *(_exact(x) for x in ks)])
+    # the period: P0 + Σ (P(step along axis k) − P0) / step_k · (p_k − grid_k[0])
+    stride = [int(np.prod(shape[k + 1:])) for k in range(len(shape))]
+    per_k = [(members[stride[k]].period - g0.period) / (axes[k][1][1] - axes[k][1][0]) for k in range(len(axes))]
+    per_c = g0.period - sum((pk * axes[k][1][0] for k, pk in enumerate(per_k)), Fraction(0))
+    lo, hi, lo_in, hi_in = _valid_boxes(fa, gridded, fixed)
+    return {
+        "family": np.array(fam.name, dtype=str),
+        "parameters": np.array(gridded, dtype=str),
+        "parameter_min": np.array([float(fam.params[k].lo) for k in col]),
+        "parameter_max": np.array([float(fam.params[k].hi) for k in col]),
+        "period_const": np.array(float(per_c)), "period_coef": np.array([float(x) for x in per_k]),
+        "period_exact": np.array(" ".join([_exact(per_c), *(_exact(x) for x in per_k)]), dtype=str),
+        "stance_windows": np.array(windows, dtype=np.int64),
+        # 1 where a leg's stance is given as windows `A -> B` (length B − A, + 1 when B ≤ A), 0 for
+        # offset and duty (start ρ, end ρ + δ: length δ)
+        "stance_windowed": np.array([int(g0.windows[i] is not None) if g0.windows else 0 for i in range(n_legs)],
+                                    dtype=np.int64),
+        "stance_start_const": start_c, "stance_start_coef": start_k,
+        "stance_end_const": end_c, "stance_end_coef": end_k,
+        "stance_exact": exact.astype(str),
+        "valid_min": np.array([[float(x) for x in b] for b in lo]).reshape(len(lo), len(axes)),
+        "valid_max": np.array([[float(x) for x in b] for b in hi]).reshape(len(hi), len(axes)),
+        "valid_min_included": np.array(lo_in, dtype=bool).reshape(len(lo), len(axes)),
+        "valid_max_included": np.array(hi_in, dtype=bool).reshape(len(hi), len(axes)),
+        "valid_min_exact": np.array([[_exact(x) for x in b] for b in lo], dtype=str).reshape(len(lo), len(axes)),
+        "valid_max_exact": np.array([[_exact(x) for x in b] for b in hi], dtype=str).reshape(len(hi), len(axes)),
+    }
+
+
+def _valid_boxes(fa: FamilyAnalysis, gridded: list[str], fixed: dict[str, Fraction]):
+    """The valid set over the gridded parameters as boxes (lo, hi, lo included, hi included per
+    parameter): one parameter, its maximal intervals; two, the whole box when it is valid, else the
+    valid boxes found (closed), cut at the fixed parameter's value when one is fixed."""
+    fam = fa.family
+    names = [p.name for p in fam.params]
+    if len(fam.params) == 1:
+        vs = fa.valid_set
+        return ([[r.lo] for r in vs], [[r.hi] for r in vs], [[r.lo_included] for r in vs],
+                [[r.hi_included] for r in vs])
+    if not fa.decided:
+        return [], [], [], []
+    boxes = [tuple((p.lo, p.hi) for p in fam.params)] if fa.stance_ok else list(fam.boxes)
+    lo, hi, lo_in, hi_in = [], [], [], []
+    for box in boxes:
+        if any(not box[names.index(n)][0] <= v <= box[names.index(n)][1] for n, v in fixed.items()):
+            continue
+        lo.append([box[names.index(n)][0] for n in gridded])
+        hi.append([box[names.index(n)][1] for n in gridded])
+        lo_in.append([True] * len(gridded))
+        hi_in.append([True] * len(gridded))
+    return lo, hi, lo_in, hi_in
+
+
 def family_grid_npz(axes: list[tuple[str, list[Fraction]]], fixed: dict[str, Fraction],
-                    tables: list[SampledTable]) -> bytes:
+                    tables: list[SampledTable], schedule: dict[str, np.ndarray] | None = None) -> bytes:
     """A family's tables over a parameter grid, for players that interpolate (docs/formats.md):
     `grid_<p>` per gridded parameter, `fixed_<p>` per fixed one, `phase`, and `position`,
     `velocity` (grid…, samples, legs, joints) and `contact` (grid…, samples, legs), every member's
-    table verified against its exact model as `gait_table` verifies one."""
+    table verified against its exact model as `gait_table` verifies one; with `schedule`
+    (`family_schedule`), what `gaitdsl.runtime.FamilyPlayer` steers with."""
     import io
     import zipfile
 
     shape = tuple(len(v) for _, v in axes)
     t0 = tables[0]
     arrays: dict[str, np.ndarray] = {f"grid_{n}": np.array([float(x) for x in v]) for n, v in axes}
+    arrays.update(schedule or {})
     arrays.update({f"fixed_{n}": np.array(float(x)) for n, x in fixed.items()})
     arrays["phase"] = t0.grid.astype(np.float64)
     for key in ("position", "velocity"):

@@ -52,7 +52,8 @@ import numpy.typing as npt
 # holds it to that), so its annotations use builtins: metadata values are numbers or names.
 _Meta = dict[str, float | str]
 
-__all__ = ["Table", "Library", "Player", "Frame", "Hop", "RouteError", "load_table"]
+__all__ = ["Table", "Library", "Player", "Frame", "Hop", "RouteError", "load_table", "FamilyTable", "FamilyPlayer",
+           "load_family"]
 
 TWO_PI = 2.0 * math.pi
 # how far (rad) a transition's first/last row may be from the gait it joins, beyond whole
@@ -157,6 +158,9 @@ def load_table(path: str | os.PathLike[str], **meta: float | str) -> Table:
         info.setdefault("name", os.path.basename(stem))
     elif ext == ".npz":
         with np.load(path, allow_pickle=False) as z:
+            if "family" in z.files:
+                raise ValueError(f"{path}: a family's grid table: load it with load_family and play it with "
+                                 "FamilyPlayer")
             kind = "gait" if "phase" in z.files else "transition"
             grid = np.asarray(z["phase"] if kind == "gait" else z["time_s"], dtype=np.float64)
             pos = np.asarray(z["position"], dtype=np.float64)
@@ -606,3 +610,278 @@ class Player:
         if self._rate != 1.0:
             np.multiply(buf, self._scale, out=buf)
         np.copyto(self.frame.contact, g.contact[i + 1 if f >= 1.0 else i])
+
+
+# ----------------------------------------------------------------- families
+
+def _ratio(text: str) -> tuple[int, int]:
+    """An exact rational written `p` or `p/q` (as gaitc writes them) as integers (q > 0)."""
+    num, _, den = text.partition("/")
+    return int(num), int(den or 1)
+
+
+def _inside(x: float, bound: str, below: bool, included: bool) -> bool:
+    """Whether float x is on the valid side of the exact rational `bound`, exactly (x ≥ bound for
+    a lower bound, ≤ for an upper one; strictly when the bound is excluded)."""
+    p, q = _ratio(bound)
+    a, b = x.as_integer_ratio()  # x = a / b exactly
+    lhs, rhs = a * q, p * b  # x vs bound, both over b·q > 0
+    if below:
+        return lhs >= rhs if included else lhs > rhs
+    return lhs <= rhs if included else lhs < rhs
+
+
+def _nearest_inside(bound: str, below: bool, included: bool) -> float:
+    """The float nearest `bound` on its valid side (the bound itself when it is a float and included)."""
+    p, q = _ratio(bound)
+    x = p / q
+    step = math.inf if below else -math.inf
+    while not _inside(x, bound, below, included):
+        x = math.nextafter(x, step)
+    return x
+
+
+@dataclass
+class FamilyTable:
+    """A family's grid table (`gaitc compile F.gait -f npz --grid p=N`), ready to steer.
+
+    `position`/`velocity` [G₁, …, G_P, S + 1, L, J] (row S is row 0 one cycle later, as in
+    `Table`), `period` affine (`period_const` + `period_coef`·p), each leg's stance windows as
+    affine starts and ends, and the valid set as boxes (`valid_lo`, `valid_hi`: floats chosen
+    inside the exact bounds, which `valid_exact` keeps)."""
+
+    name: str
+    parameters: tuple[str, ...]
+    grids: tuple[np.ndarray, ...]
+    legs: tuple[str, ...]
+    joints: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+    turns: np.ndarray  # [L, J] what one cycle adds
+    period_const: float
+    period_coef: np.ndarray  # [P]
+    windows: np.ndarray  # [L] windows per leg
+    windowed: np.ndarray  # [L] 1: length = end − start (+1 when ≤ 0); 0: length = end − start
+    start_const: np.ndarray  # [L, W]
+    start_coef: np.ndarray  # [L, W, P]
+    end_const: np.ndarray
+    end_coef: np.ndarray
+    valid_lo: np.ndarray  # [B, P]
+    valid_hi: np.ndarray
+    valid_exact: np.ndarray  # [B, P, 2] the exact bounds, "p/q"
+    valid_included: np.ndarray  # [B, P, 2]
+
+    @property
+    def samples(self) -> int:
+        return int(self.position.shape[len(self.parameters)]) - 1
+
+    def period_at(self, p: np.ndarray) -> float:
+        """The member's period at parameter values p (s)."""
+        return float(self.period_const + np.dot(self.period_coef, p))
+
+    def box_of(self, p: np.ndarray) -> int | None:
+        """The valid box holding p, exactly (the first), or None."""
+        for b in range(len(self.valid_lo)):
+            if all(_inside(float(p[k]), str(self.valid_exact[b, k, 0]), True, bool(self.valid_included[b, k, 0]))
+                   and _inside(float(p[k]), str(self.valid_exact[b, k, 1]), False, bool(self.valid_included[b, k, 1]))
+                   for k in range(len(self.parameters))):
+                return b
+        return None
+
+
+def load_family(path: str | os.PathLike[str]) -> FamilyTable:
+    """Load a family grid table NAME.npz (docs/formats.md, "Family grids")."""
+    path = os.fspath(path)
+    with np.load(path, allow_pickle=False) as z:
+        if "family" not in z.files:
+            raise ValueError(f"{path}: not a family grid table (compile one with gaitc compile F.gait -f npz "
+                             "--grid P=N)")
+        params = _as_str_tuple(z["parameters"])
+        grids = tuple(np.asarray(z[f"grid_{n}"], dtype=np.float64) for n in params)
+        pos = np.asarray(z["position"], dtype=np.float64)
+        vel = np.asarray(z["velocity"], dtype=np.float64)
+        n_p = len(params)
+        s = pos.shape[n_p]
+        span = pos[(0,) * n_p][-1] - pos[(0,) * n_p][0] if s > 1 else np.zeros(pos.shape[n_p + 1:])
+        turns = np.round(span / TWO_PI) * TWO_PI
+        pos_x = np.concatenate([pos, pos[..., :1, :, :] + turns], axis=n_p)
+        vel_x = np.concatenate([vel, vel[..., :1, :, :]], axis=n_p)
+        exact = np.stack([np.asarray(z["valid_min_exact"], dtype=str), np.asarray(z["valid_max_exact"], dtype=str)],
+                         axis=-1).reshape(-1, n_p, 2)
+        included = np.stack([np.asarray(z["valid_min_included"], dtype=bool),
+                             np.asarray(z["valid_max_included"], dtype=bool)], axis=-1).reshape(-1, n_p, 2)
+        lo = np.array([[_nearest_inside(str(exact[b, k, 0]), True, bool(included[b, k, 0])) for k in range(n_p)]
+                       for b in range(len(exact))]).reshape(-1, n_p)
+        hi = np.array([[_nearest_inside(str(exact[b, k, 1]), False, bool(included[b, k, 1])) for k in range(n_p)]
+                       for b in range(len(exact))]).reshape(-1, n_p)
+        return FamilyTable(
+            name=str(np.asarray(z["family"]).reshape(-1)[0]), parameters=params, grids=grids,
+            legs=_as_str_tuple(z["legs"]), joints=_as_str_tuple(z["joints"]), position=pos_x, velocity=vel_x,
+            turns=turns, period_const=float(np.asarray(z["period_const"]).reshape(-1)[0]),
+            period_coef=np.asarray(z["period_coef"], dtype=np.float64).reshape(n_p),
+            windows=np.asarray(z["stance_windows"], dtype=np.int64),
+            windowed=np.asarray(z["stance_windowed"], dtype=np.int64),
+            start_const=np.asarray(z["stance_start_const"], dtype=np.float64),
+            start_coef=np.asarray(z["stance_start_coef"], dtype=np.float64),
+            end_const=np.asarray(z["stance_end_const"], dtype=np.float64),
+            end_coef=np.asarray(z["stance_end_coef"], dtype=np.float64),
+            valid_lo=lo, valid_hi=hi, valid_exact=exact, valid_included=included)
+
+
+class FamilyPlayer:
+    """Plays a family's member at a parameter value that the caller steers (docs/runtime.md).
+
+    `set_parameters(turn=0.3)` sets a target at any time; every `step(dt)` moves each parameter
+    toward its target by at most `rate[p]·dt` (`rate`: parameter units per second; default the
+    parameter's whole range per 2 s), then advances the phase by dt / T(p) at the member's
+    period T(p): the phase stays continuous while the period changes. A target outside the
+    valid set is **clamped** to the nearest value of the valid interval (box) holding the
+    current value, so the parameter never leaves it (the path between two points of a box is
+    inside it); `set_parameters` returns the target it took.
+
+    Contact is the member's exact stance at the current parameter and phase, from the family's
+    affine stance windows (float arithmetic on the event phases). Joint positions are the grid
+    members' tables interpolated linearly in phase between samples and multilinearly in the
+    parameters between grid members (so exact at grid members, an interpolation between).
+    """
+
+    def __init__(self, table: FamilyTable, rate: float | dict[str, float] | None = None, phase: float = 0.0,
+                 **start: float):
+        self.table = t = table
+        n_p = len(t.parameters)
+        if not len(t.valid_lo):
+            raise ValueError(f"family {t.name!r}: no valid member in its grid table")
+        unknown = sorted(set(start) - set(t.parameters))
+        if unknown:
+            raise ValueError(f"family {t.name!r} has no parameter {unknown[0]!r} "
+                             f"(parameters: {', '.join(t.parameters)})")
+        mid = (t.valid_lo[0] + t.valid_hi[0]) / 2
+        p = np.array([float(start.get(n, mid[k])) for k, n in enumerate(t.parameters)])
+        box = t.box_of(p)
+        if box is None:
+            at = dict(zip(t.parameters, p.tolist(), strict=True))
+            raise ValueError(f"family {t.name!r}: the start {at} is outside the valid set")
+        self._box = box
+        self._p = p
+        self._target = p.copy()
+        lo = np.array([g[0] for g in t.grids])
+        hi = np.array([g[-1] for g in t.grids])
+        if rate is None:
+            self.rate = (hi - lo) / 2.0
+        elif isinstance(rate, dict):
+            self.rate = np.array([float(rate.get(n, (hi[k] - lo[k]) / 2.0)) for k, n in enumerate(t.parameters)])
+        else:
+            self.rate = np.full(n_p, float(rate))
+        if not np.all(self.rate > 0):
+            raise ValueError("rate must be positive")
+        self.legs, self.joints = t.legs, t.joints
+        n_l, n_j = len(t.legs), len(t.joints)
+        self._buf = np.zeros(2 * n_l * n_j)
+        self.frame = Frame(self._buf, n_l, n_j)
+        self._acc = np.zeros((n_l, n_j))
+        self._phase = float(phase) % 1.0
+        self.time_s = 0.0
+        self._evaluate()
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        """The parameter values played now."""
+        return dict(zip(self.table.parameters, self._p.tolist(), strict=True))
+
+    @property
+    def phase(self) -> float:
+        return self._phase
+
+    @property
+    def period_s(self) -> float:
+        return self.table.period_at(self._p)
+
+    def set_parameters(self, **values: float) -> dict[str, float]:
+        """Steer toward `values` (the others keep their targets); returns the target taken, each
+        value clamped into the valid interval (box) that holds the current value. Raises
+        ValueError for an unknown parameter or a value that is not a finite number."""
+        t = self.table
+        for n, v in values.items():
+            if n not in t.parameters:
+                raise ValueError(f"family {t.name!r} has no parameter {n!r} (parameters: {', '.join(t.parameters)})")
+            if not math.isfinite(float(v)):
+                raise ValueError(f"{n} = {v!r} is not a finite number")
+            k = t.parameters.index(n)
+            self._target[k] = min(max(float(v), float(t.valid_lo[self._box, k])), float(t.valid_hi[self._box, k]))
+        return dict(zip(t.parameters, self._target.tolist(), strict=True))
+
+    def status(self) -> dict[str, float | str | list[str]]:
+        s: dict[str, float | str | list[str]] = {"time_s": self.time_s, "mode": "family", "gait": self.table.name,
+                                                 "period_s": self.period_s, "phase": self._phase, "route": []}
+        for k, n in enumerate(self.table.parameters):
+            s[f"parameter_{n}"] = float(self._p[k])
+            s[f"target_{n}"] = float(self._target[k])
+        return s
+
+    def step(self, dt: float) -> Frame:
+        """Advance by dt seconds (≥ 0): move the parameters toward their targets at the bounded
+        rate, advance the phase at the new member's period, and return the frame."""
+        if not dt >= 0.0:
+            raise ValueError("dt must be a non-negative number")
+        gap = self._target - self._p
+        reach = self.rate * dt
+        self._p = np.where(np.abs(gap) <= reach, self._target, self._p + np.sign(gap) * reach)
+        ph = self._phase + dt / self.period_s
+        if ph >= 1.0:
+            n = math.floor(ph)
+            ph -= n
+            self._acc += self.table.turns * n
+        self._phase = ph
+        self.time_s += dt
+        self._evaluate()
+        return self.frame
+
+    def contact_at(self, p: np.ndarray, phase: float) -> np.ndarray:
+        """[L] 0/1: the member's stance at parameter values p and phase (its affine windows)."""
+        t = self.table
+        out = np.zeros(len(t.legs), dtype=np.uint8)
+        for i in range(len(t.legs)):
+            for w in range(int(t.windows[i])):
+                start = t.start_const[i, w] + float(np.dot(t.start_coef[i, w], p))
+                end = t.end_const[i, w] + float(np.dot(t.end_coef[i, w], p))
+                length = end - start
+                if t.windowed[i] and length <= 0:
+                    length += 1.0
+                if (phase - start) % 1.0 < length:
+                    out[i] = 1
+        return out
+
+    def _evaluate(self) -> None:
+        t = self.table
+        n_p = len(t.parameters)
+        idx, wts = [], []
+        for k in range(n_p):
+            g = t.grids[k]
+            j = int(np.searchsorted(g, self._p[k], side="right")) - 1
+            j = min(max(j, 0), len(g) - 2)
+            f = (self._p[k] - g[j]) / (g[j + 1] - g[j])
+            idx.append(j)
+            wts.append(min(max(f, 0.0), 1.0))
+        s = t.samples
+        x = self._phase * s
+        i = min(int(x), s - 1)
+        f = x - i
+        m = len(t.legs) * len(t.joints)
+        pos = np.zeros((len(t.legs), len(t.joints)))
+        vel = np.zeros_like(pos)
+        for corner in range(1 << n_p):
+            w = 1.0
+            at: list[int] = []
+            for k in range(n_p):
+                up = corner >> k & 1
+                w *= wts[k] if up else 1.0 - wts[k]
+                at.append(idx[k] + up)
+            if w == 0.0:
+                continue
+            rows_p = t.position[tuple(at)]
+            rows_v = t.velocity[tuple(at)]
+            pos += w * (rows_p[i] + (rows_p[i + 1] - rows_p[i]) * f)
+            vel += w * (rows_v[i] + (rows_v[i + 1] - rows_v[i]) * f)
+        self._buf[:m] = (pos + self._acc).reshape(-1)
+        self._buf[m:] = vel.reshape(-1)
+        np.copyto(self.frame.contact, self.contact_at(self._p, self._phase))
