@@ -6,14 +6,22 @@
 - stance count (Figs. 5/6): the exact step function l(φ) from the exact stance intervals (never
   sampled), the rule's `stance >= k` threshold as a line, invalid intervals in red;
 - transition (Figs. 7/9): time on x, one source cycle before and one target cycle after, dotted
-  lines at the transition's start and end, retimed flights shaded darker, stance count below.
+  lines at the transition's start and end, retimed flights shaded darker, stance count below;
+- family (docs/families.md): one parameter, its range in valid and invalid pieces exactly as the
+  analysis found them (an included end a filled dot, an excluded one an open dot), and below it
+  each member's min stance count and (when the rule has a margin) min margin against the
+  parameter; two parameters, a map of the box (valid boxes, the counterexample, members on a
+  grid coloured by their own exact verdict).
 
 Everything that decides *where* something is drawn (stance spans, steps, thresholds, wraps) is
 computed here from exact fractions, before matplotlib sees it. Matplotlib is imported only
 inside the drawing functions, so importing this module (and starting the CLI) stays light.
 Artists carry a `gid` (`stance`, `position`, `wrap`, `footfall`, `stance-count`, `threshold`,
-`invalid`, `retimed`, `pause`, `transition-start`, `transition-end`) and axes a label
-(`leg:ID:JOINT`, `footfall`, `stance-count`), so tests can read what was drawn.
+`invalid`, `retimed`, `pause`, `transition-start`, `transition-end`, `valid-piece`,
+`invalid-piece`, `end-included`, `end-excluded`, `min-stance`, `min-margin`, `valid-box`,
+`counterexample`, `member-valid`, `member-invalid`) and axes a label (`leg:ID:JOINT`,
+`footfall`, `stance-count`, `family-range`, `family-stance`, `family-margin`, `family-map`),
+so tests can read what was drawn.
 
 Output bytes are deterministic: no timestamps or version strings in the metadata, a fixed
 SVG hash salt, fixed fonts and sizes.
@@ -24,13 +32,18 @@ from __future__ import annotations
 import io
 import itertools
 import math
+import textwrap
+from dataclasses import dataclass
 from fractions import Fraction
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
 from .rules import AllOf, Compare, rule_text
 from .stance import Interval, merge_pieces, stance_in_time, sweep
+
+if TYPE_CHECKING:
+    from .analysis import FamilyAnalysis, Range
 
 TWO_PI = 2 * math.pi
 DPI = 100
@@ -40,6 +53,7 @@ STANCE_FACE = "#cfd6de"
 RETIMED_FACE = "#7d8894"
 PAUSE_FACE = "#b08fc7"
 INVALID_FACE = "#e04040"
+VALID_FACE = "#3a9a52"
 LINE = "#1f3b70"
 THRESHOLD = "#d9822b"
 
@@ -501,6 +515,306 @@ def transition_figure(ta, sampler=None, samples: int = 2000):
                      f"{float(dur):.4g} s, {verdict}   ·   rule: {rule_text(t.rule)}")
     _finish_ids(fig, t.name)
     return fig
+
+
+# ================================================================ families: exact data, no matplotlib
+
+FAMILY_SAMPLES = 201  # members per parameter on a one-parameter figure (every breakpoint besides)
+MAP_SAMPLES = 31  # members per parameter on a two-parameter map
+
+
+@dataclass(frozen=True)
+class MemberPoint:
+    """One member drawn on a family's figure, with what its own ordinary analysis says."""
+
+    point: tuple[Fraction, ...]
+    valid: bool  # the member's own exact stance check (False when it is no gait there)
+    min_count: int | None  # None when the member is no gait
+    min_margin: float | None  # metres; None without positions, a foot down, or a gait
+
+
+@dataclass(frozen=True)
+class FamilyLinePlot:
+    """What a one-parameter family's figure draws: the exact runs of valid and invalid
+    pieces (from the analysis, not from the members), and members on a grid plus every
+    breakpoint for the min stance count and min margin curves."""
+
+    family: str
+    param: str
+    lo: Fraction
+    hi: Fraction
+    runs: tuple[Range, ...]  # maximal runs of equal validity, in order, covering [lo, hi]
+    breakpoints: tuple[Fraction, ...]  # where the members' event order can change (lo, hi among them)
+    members: tuple[MemberPoint, ...]  # sorted by value
+    thresholds: tuple[tuple[str, Fraction], ...]  # the rule's plain `stance OP k`
+    margin_thresholds: tuple[tuple[str, Fraction], ...]  # the rule's plain `margin OP x m`
+    show_margin: bool  # whether the rule has a margin (else the margin panel is left out)
+
+
+@dataclass(frozen=True)
+class FamilyMapPlot:
+    """What a two-parameter family's map draws: the exact verdict on the box, its valid
+    boxes and counterexample (from the analysis), and members on a grid by their own verdict."""
+
+    family: str
+    params: tuple[str, str]
+    box: tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
+    valid: bool  # every member of the box is valid (decided exactly)
+    boxes: tuple[tuple[tuple[Fraction, Fraction], ...], ...]  # valid boxes, when not `valid`
+    counterexample: tuple[tuple[Fraction, ...], str] | None
+    members: tuple[MemberPoint, ...]  # the grid, row by row
+
+
+def margin_thresholds(rule) -> list[tuple[str, Fraction]]:
+    """(op, metres) of each plain `margin OP x` in the rule or a conjunct of it."""
+    if isinstance(rule, Compare):
+        return [(rule.op, rule.threshold)] if rule.quantity == "margin" else []
+    if isinstance(rule, AllOf):
+        return [t for r in rule.items for t in margin_thresholds(r)]
+    return []
+
+
+def validity_runs(fa: FamilyAnalysis) -> list[Range]:
+    """A one-parameter family's range as maximal runs of valid or invalid pieces, exactly."""
+    from .analysis import Range
+
+    out: list[Range] = []
+    for p in fa.pieces:
+        if out and out[-1].valid == p.valid:
+            r = out[-1]
+            out[-1] = Range(r.lo, p.hi, r.lo_included, p.hi_included, None, r.valid)
+        else:
+            out.append(Range(p.lo, p.hi, p.lo_included, p.hi_included, None, p.valid))
+    return out
+
+
+def member_point(fa: FamilyAnalysis, point: tuple[Fraction, ...]) -> MemberPoint:
+    """The member of `fa` at `point`, checked by its own ordinary analysis."""
+    from .analysis import analyse
+
+    assert fa.family.member is not None  # (every checked family builds its members)
+    g, _ = fa.family.member(f"{fa.name}_member", point)
+    if g is None:
+        return MemberPoint(point, False, None, None)
+    s = analyse(g).stance
+    return MemberPoint(point, s.valid, s.min_count, s.min_margin)
+
+
+def _grid(lo: Fraction, hi: Fraction, n: int) -> list[Fraction]:
+    return [lo + (hi - lo) * k / (n - 1) for k in range(n)] if lo < hi else [lo]
+
+
+def _family_rule(fa: FamilyAnalysis):
+    """The rule the members are checked against (a family may give its own `valid when`)."""
+    return next((p.gait.rule for p in fa.family.probes if p.gait is not None), fa.family.rule)
+
+
+def family_line_data(fa: FamilyAnalysis, samples: int = FAMILY_SAMPLES) -> FamilyLinePlot:
+    """The data of a one-parameter family's figure."""
+    from .rules import uses_margin
+
+    f = fa.family
+    (p,) = f.params
+    values = sorted(set(_grid(p.lo, p.hi, samples)) | set(f.breakpoints))
+    rule = _family_rule(fa)
+    return FamilyLinePlot(f.name, p.name, p.lo, p.hi, tuple(validity_runs(fa)), tuple(f.breakpoints),
+                          tuple(member_point(fa, (x,)) for x in values), tuple(stance_thresholds(rule)),
+                          tuple(margin_thresholds(rule)), uses_margin(rule))
+
+
+def family_map_data(fa: FamilyAnalysis, samples: int = MAP_SAMPLES) -> FamilyMapPlot:
+    """The data of a two-parameter family's map."""
+    f = fa.family
+    px, py = f.params
+    members = tuple(member_point(fa, (x, y)) for y in _grid(py.lo, py.hi, samples)
+                    for x in _grid(px.lo, px.hi, samples))
+    return FamilyMapPlot(f.name, (px.name, py.name), ((px.lo, px.hi), (py.lo, py.hi)), fa.ok, tuple(f.boxes),
+                         fa.counterexample, members)
+
+
+def family_data(fa: FamilyAnalysis, samples: int | None = None) -> FamilyLinePlot | FamilyMapPlot:
+    """The figure's data of a family of one or two parameters (ValueError for more)."""
+    n = len(fa.family.params)
+    if n == 1:
+        return family_line_data(fa, samples or FAMILY_SAMPLES)
+    if n == 2:
+        return family_map_data(fa, samples or MAP_SAMPLES)
+    raise ValueError(f"family {fa.name!r} has {n} parameters: its valid set is drawn for one or two")
+
+
+# ================================================================ families: drawing
+
+def _pad(lo: float, hi: float) -> tuple[float, float]:
+    w = hi - lo
+    return (lo - 0.03 * w, hi + 0.03 * w) if w > 0 else (lo - 0.5, hi + 0.5)
+
+
+def _draw_runs(ax, data: FamilyLinePlot) -> None:
+    """The parameter range as a bar: valid runs green, invalid red; a valid run's included
+    end a filled dot, an excluded end an open dot (the invalid run beside it holds it)."""
+    ax.set_label("family-range")
+    for r in data.runs:
+        a, b = float(r.lo), float(r.hi)
+        face = VALID_FACE if r.valid else INVALID_FACE
+        if r.lo < r.hi:
+            ax.plot([a, b], [0, 0], color=face, lw=9, solid_capstyle="butt", zorder=1,
+                    gid="valid-piece" if r.valid else "invalid-piece")
+        if not r.valid:
+            continue
+        for x, inc in ((a, r.lo_included), (b, r.hi_included)) if r.lo < r.hi else ((a, True),):
+            ax.plot([x], [0], marker="o", ms=8, mec=VALID_FACE, mew=1.6, mfc=VALID_FACE if inc else "white",
+                    ls="none", zorder=3, gid="end-included" if inc else "end-excluded")
+        ax.annotate(f"{data.param} ∈ {r.text()}", ((a + b) / 2, 0), xytext=(0, 9), textcoords="offset points",
+                    ha="center", va="bottom", fontsize=8, color=VALID_FACE)
+    ax.plot([], [], color=VALID_FACE, lw=6, label="valid")
+    ax.plot([], [], color=INVALID_FACE, lw=6, label="invalid")
+    ax.plot([], [], marker="o", mfc=VALID_FACE, mec=VALID_FACE, ls="none", label="end included")
+    ax.plot([], [], marker="o", mfc="white", mec=VALID_FACE, ls="none", label="end excluded")
+    ax.set_ylim(-1, 1.4)
+    ax.set_yticks([])
+    ax.set_xlim(*_pad(float(data.lo), float(data.hi)))
+    ax.set_title("valid set (exact)", loc="left", pad=2)
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=4, frameon=False, borderaxespad=0.1)
+
+
+def _draw_member_curve(ax, data: FamilyLinePlot, value, gid: str) -> None:
+    """Members' values, one line per open piece and a dot at each breakpoint (the breakpoint
+    member may differ from both sides); the invalid runs shaded red."""
+    for r in data.runs:
+        if not r.valid:
+            a, b = float(r.lo), float(r.hi)
+            if a == b:
+                ax.axvline(a, color=INVALID_FACE, alpha=0.6, lw=1.2, zorder=0, gid="invalid")
+            else:
+                ax.axvspan(a, b, facecolor=INVALID_FACE, alpha=0.18, lw=0, zorder=0, gid="invalid")
+    bps = set(data.breakpoints)
+    cell: list[tuple[float, float]] = []
+
+    def flush() -> None:
+        if cell:
+            ax.plot([x for x, _ in cell], [y for _, y in cell], color=LINE, lw=1.6, gid=gid)
+            cell.clear()
+
+    for m in data.members:
+        y = value(m)
+        x = m.point[0]
+        if x in bps:
+            flush()
+            if y is not None:
+                ax.plot([float(x)], [y], marker="o", ms=3.5, color=LINE, ls="none", gid=gid)
+        elif y is None:
+            flush()
+        else:
+            cell.append((float(x), y))
+    flush()
+    ax.set_xlim(*_pad(float(data.lo), float(data.hi)))
+
+
+def family_line_figure(data: FamilyLinePlot, title: str):
+    """A one-parameter family: its valid set, min stance count and (rule with a margin) min margin."""
+    with _mpl().rc_context(STYLE):
+        heights = [1.1, 2.3] + ([2.3] if data.show_margin else [])
+        fig = _new_figure(10.0, sum(heights) + 0.9)
+        gs = fig.add_gridspec(len(heights), 1, height_ratios=heights)
+        top = fig.add_subplot(gs[0, 0])
+        _draw_runs(top, data)
+        top.tick_params(labelbottom=False)
+        ax = fig.add_subplot(gs[1, 0], sharex=top)
+        ax.set_label("family-stance")
+        _draw_member_curve(ax, data, lambda m: m.min_count, "min-stance")
+        for op, k in data.thresholds:
+            ax.axhline(float(k), color=THRESHOLD, lw=1.2, ls="--", gid="threshold", label=f"rule: stance {op} {k}")
+        counts = [m.min_count for m in data.members if m.min_count is not None]
+        ax.set_ylim(-0.2, max([*counts, *(float(k) for _, k in data.thresholds), 1]) + 1.1)
+        ax.yaxis.get_major_locator().set_params(integer=True)
+        ax.set_ylabel("min legs in stance")
+        ax.set_title("min stance count of each member (its own analysis)", loc="left", pad=2)
+        ax.grid(axis="y", color="#e5e5e5", lw=0.5)
+        if data.thresholds:
+            ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), frameon=False, borderaxespad=0.1)
+        last = ax
+        if data.show_margin:
+            ax.tick_params(labelbottom=False)
+            mx = fig.add_subplot(gs[2, 0], sharex=top)
+            mx.set_label("family-margin")
+            _draw_member_curve(mx, data, lambda m: m.min_margin, "min-margin")
+            for op, k in data.margin_thresholds:
+                mx.axhline(float(k), color=THRESHOLD, lw=1.2, ls="--", gid="threshold",
+                           label=f"rule: margin {op} {float(k):g} m")
+            mx.set_ylabel("min margin (m)")
+            mx.set_title("min support margin of each member (its own analysis)", loc="left", pad=2)
+            mx.grid(axis="y", color="#e5e5e5", lw=0.5)
+            if data.margin_thresholds:
+                mx.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), frameon=False, borderaxespad=0.1)
+            last = mx
+        last.set_xlabel(data.param)
+        fig.suptitle(textwrap.fill(title, 120))
+    _finish_ids(fig, data.family)
+    return fig
+
+
+def family_map_figure(data: FamilyMapPlot, title: str):
+    """A two-parameter family: the box, valid boxes, the counterexample, members by verdict."""
+    from matplotlib.patches import Rectangle
+
+    with _mpl().rc_context(STYLE):
+        fig = _new_figure(7.5, 6.6)
+        ax = fig.add_subplot(1, 1, 1)
+        ax.set_label("family-map")
+        (x0, x1), (y0, y1) = data.box
+        boxes = [data.box] if data.valid else list(data.boxes)
+        for k, ((a, b), (c, d)) in enumerate(boxes):
+            ax.add_patch(Rectangle((float(a), float(c)), float(b - a), float(d - c), facecolor=VALID_FACE,
+                                   alpha=0.22, edgecolor=VALID_FACE, lw=1.2, zorder=0, gid="valid-box",
+                                   label=("whole box valid (exact)" if data.valid else "valid box (exact)")
+                                   if k == 0 else None))
+        ax.add_patch(Rectangle((float(x0), float(y0)), float(x1 - x0), float(y1 - y0), fill=False,
+                               edgecolor="#333333", lw=1.0, zorder=1, gid="box"))
+        for ok, gid, face, label in ((True, "member-valid", VALID_FACE, "member valid"),
+                                     (False, "member-invalid", INVALID_FACE, "member invalid")):
+            pts = [m.point for m in data.members if m.valid == ok]
+            if pts:
+                ax.plot([float(p[0]) for p in pts], [float(p[1]) for p in pts], marker="o", ms=2.6, ls="none",
+                        color=face, zorder=2, gid=gid, label=label)
+        if data.counterexample is not None:
+            (cx, cy), why = data.counterexample
+            ax.plot([float(cx)], [float(cy)], marker="X", ms=11, color="black", mfc=INVALID_FACE, ls="none",
+                    zorder=4, gid="counterexample", label="counterexample")
+            right = cx <= (x0 + x1) / 2
+            ax.annotate(why, (float(cx), float(cy)), xytext=(9 if right else -9, -12 if cy > (y0 + y1) / 2 else 9),
+                        textcoords="offset points", fontsize=7, color="#8a1c1c", ha="left" if right else "right",
+                        bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1})
+        ax.set_xlim(*_pad(float(x0), float(x1)))
+        ax.set_ylim(*_pad(float(y0), float(y1)))
+        ax.set_xlabel(data.params[0])
+        ax.set_ylabel(data.params[1])
+        ax.set_title("shaded: exact (whole box, or valid boxes)   ·   dots: members on a grid, by their own check",
+                     loc="left", pad=2, fontsize=8, color="#555555")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
+        fig.suptitle(textwrap.fill(title, 84))
+    _finish_ids(fig, data.family)
+    return fig
+
+
+def family_title(fa: FamilyAnalysis) -> str:
+    from .report import family_summary_line
+
+    f = fa.family
+    return f"family {f.name} on {f.robot.name}: " + family_summary_line(fa).split(": family ", 1)[1].split(": ", 1)[1]
+
+
+def family_figure(fa: FamilyAnalysis, samples: int | None = None):
+    """The figure of a family of one or two parameters (ValueError for more)."""
+    data = family_data(fa, samples)
+    title = family_title(fa)
+    if isinstance(data, FamilyLinePlot):
+        return family_line_figure(data, title)
+    return family_map_figure(data, title)
+
+
+def render_family(fa: FamilyAnalysis, fmt: str = "png", samples: int | None = None) -> bytes:
+    """PNG or SVG bytes of a family's figure."""
+    return figure_bytes(family_figure(fa, samples), fmt, salt=f"gaitc-{fa.name}")
 
 
 def _finish_ids(fig, name: str) -> None:
