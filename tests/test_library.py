@@ -13,7 +13,7 @@ RISE_TRANSITIONS = ROOT / "gaits" / "rise" / "transitions"
 @pytest.fixture(scope="module")
 def gaits_only():
     return gaitdsl.check(["@rhex/rhex.gait", "@rhex/tripod.gait", "@rhex/stair.gait", "@rhex/walks.gait",
-                          "@rhex/turns.gait", "@rhex/pronk.gait",
+                          "@rhex/turns.gait", "@rhex/pronk.gait", "@rhex/turn_family.gait",
                           *sorted(str(p) for p in (ROOT / "gaits" / "rise").glob("*.gait"))])
 
 
