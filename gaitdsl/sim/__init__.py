@@ -7,6 +7,7 @@ The stages, one module each:
 - `run`: the 1 kHz loop, the joints driven by `gaitdsl.runtime.Player`, recording a `Trace`;
 - `trace`: the run as named arrays (time, body position, roll, pitch, yaw, tilt, contacts);
 - `metrics`: what the trace says (speed, roll/pitch, falls, flights, steps climbed);
+- `steer`: a one-parameter family steered live by (time, value) commands (`simulate_steered`);
 - `video`: a video of the run, a frame at its end.
 
 The C legs' numbers are "RHex-like", not identified from the robot; a legged robot's links
@@ -23,26 +24,31 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
+from .. import codes
 from .. import runtime as rt
-from ..api import Result
-from . import metrics, tables
+from ..api import INVALIDITY, Result
+from . import metrics, steer, tables
 from .engine import SimUnavailable, available, import_mujoco
 from .model import STAIR_HALF_WIDTH_M, SimParams, build_xml, hip_positions, leg_kind, load, terrain_height
 from .run import run
+from .steer import SteeredPlayer, SteerError, parse_steer
+from .steer import plan as steer_plan
+from .steer import report as steer_report
 from .summary import summary_text
 from .tables import Played, SimSourceError, played
 from .trace import AFTER, DURING, Trace
 from .video import VIDEO_FORMATS, Recorder
 from .video import render as render_frame
 
-__all__ = ["AFTER_SWITCH_S", "SIM_SCHEMA", "STAIR_HALF_WIDTH_M", "VIDEO_FORMATS", "SimParams", "SimSourceError",
-           "SimUnavailable", "Trace", "available", "build_xml", "import_mujoco", "simulate", "simulate_plan",
-           "summary_text",
-           "terrain_height"]
+__all__ = ["AFTER_SWITCH_S", "SIM_SCHEMA", "STAIR_HALF_WIDTH_M", "STEER_AFTER_S", "VIDEO_FORMATS", "SimParams",
+           "SimSourceError", "SimUnavailable", "SteerError", "Trace", "available", "build_xml", "import_mujoco",
+           "parse_steer", "simulate", "simulate_plan", "simulate_steered", "summary_text", "terrain_height"]
 
 SIM_SCHEMA = 1
 # how long a transition's target runs after the switch ends, by default (seconds)
 AFTER_SWITCH_S = {"flat": 2.0, "stairs": 10.0}
+# how long a steered run goes on after its last command, by default (seconds)
+STEER_AFTER_S = 3.0
 
 
 def simulate(res: Result, name: str, *, duration: float | None = None, terrain: str = "flat",
@@ -130,6 +136,63 @@ def simulate_plan(res: Result, start: str, requests: list[tuple[float, str]], du
             "model": {"legs": len(robot.legs), **asdict(p), "geometry": m.geometry},
             **metrics.motion(trace, p, duration),
             "during": metrics.angles(trace, trace.mode == DURING), "after": metrics.angles(trace, trace.mode == AFTER)}
+
+
+def simulate_steered(res: Result, family: str, commands: list[steer.Command], *, duration: float | None = None,
+                     terrain: str = "flat", render: str | None = None, video: str | None = None,
+                     params: SimParams | None = None, range_s: float = steer.STEER_RANGE_S,
+                     quanta: int = steer.STEER_QUANTA, video_fps: int = 25) -> tuple[dict[str, Any], steer.Plan]:
+    """Simulate one-parameter family `family` of the checked `res`, steered by `commands`
+    (`parse_steer`): the played parameter moves toward each command at most the whole range in
+    `range_s` s, on a grid of `quanta` steps, inside the exact valid set (docs/sim.md,
+    "Steering a family"). Runs `duration` s, by default until `STEER_AFTER_S` after the last command.
+
+    Returns the report dict (as `simulate`'s, with `steering`) and the plan, whose `clamps` say
+    which commands were played at another value because theirs is not valid. Raises as
+    `simulate` does; `ValueError` also for a family that cannot be steered (not one parameter,
+    no valid member, members that are not gaits)."""
+    mujoco = import_mujoco()
+    p = params or SimParams()
+    if family not in res.families:
+        raise ValueError(f"no family {family!r} in the checked files")
+    if [d for d in res.errors if d.code not in (*INVALIDITY, codes.FAMILY_INVALID)]:
+        raise SimSourceError(res)  # (an invalid piece is fine: steering stays out of it)
+    if terrain not in AFTER_SWITCH_S:
+        raise ValueError(f"unknown terrain {terrain!r} (flat or stairs)")
+    fa = res.families[family]
+    steering = steer_plan(fa, commands, range_s=range_s, quanta=quanta)
+    if duration is None:
+        duration = commands[-1].at_s + STEER_AFTER_S
+    if not duration > 0:
+        raise ValueError("--duration must be positive")
+    if video is not None and Path(video).suffix.lower() not in VIDEO_FORMATS:
+        raise ValueError(f"--video must end in {' or '.join(VIDEO_FORMATS)}, not {Path(video).name!r}")
+    robot = fa.family.robot
+    hips = hip_positions(robot)
+    leg_kind(robot)
+    player = SteeredPlayer(fa, steering)
+    m = load(mujoco, robot, p, terrain, player.frame.position.copy())
+    recorder = Recorder(mujoco, m.model, m.torso, video_fps, p.timestep_s) if video else None
+    trace = run(mujoco, m, player, p, terrain, duration, recorder=recorder)
+    motion = metrics.motion(trace, p, duration)
+    rep = {"kind": "family", "name": family, "robot": robot.name, "source": fa.family.source,
+           "validity": {"valid": fa.ok}}
+    out = {
+        "gaitc_sim": SIM_SCHEMA,
+        "simulated": _simulated(rep, terrain, duration, p, mujoco.__version__),
+        "model": {"legs": len(hips), "hips_m": [list(h) for h in hips], **asdict(p), "geometry": m.geometry},
+        **motion,
+        "steering": steer_report(steering, player, trace, metrics.fall_index(trace, p.fall_tilt_deg), duration),
+    }
+    if terrain == "stairs":
+        st = metrics.stairs(trace, p)
+        out["steps_climbed"] = st["steps_climbed"]
+        out["stairs"] = st
+    if render:
+        out["render"] = render_frame(mujoco, m.model, m.data, m.torso, render)
+    if recorder is not None and video:
+        out["video"] = recorder.write(video)
+    return out, steering
 
 
 def _default_duration(what: Played, player: rt.Player, terrain: str, lead_s: float, after_s: float | None) -> float:

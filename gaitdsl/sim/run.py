@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import runtime as rt
 from .model import Model, SimParams, terrain_height
+from .steer import SteeredPlayer
 from .trace import AFTER, BEFORE, DURING, Trace
 from .video import Recorder
 
@@ -40,11 +41,12 @@ def settle(mujoco: Any, m: Model, p: SimParams) -> None:
         mujoco.mj_step(m.model, m.data)
 
 
-def run(mujoco: Any, m: Model, player: rt.Player, p: SimParams, terrain: str, duration: float, *,
+def run(mujoco: Any, m: Model, player: rt.Player | SteeredPlayer, p: SimParams, terrain: str, duration: float, *,
         switch_to: str | None = None, lead_s: float = 1.0, recorder: Recorder | None = None,
         requests: list[tuple[float, str]] | None = None) -> Trace:
     """Settle, then play `duration` s; with `switch_to`, request that gait after `lead_s` s, or
     each (time s, gait) of `requests` in turn (each after the previous switch has started).
+    `player` may be a `steer.SteeredPlayer` (a family steered by its own commands; no requests).
 
     `recorder` (a `video.Recorder`) is offered every step."""
     plan = list(requests or [])

@@ -40,6 +40,21 @@ def summary_text(r: dict[str, Any]) -> str:
         if d:
             lines.append(f"  during it        roll max {d['roll_max_deg']:.2f}°, pitch max {d['pitch_max_deg']:.2f}°, "
                          f"min height {d['min_body_height_m']:.3f} m")
+    if "steering" in r:
+        st = r["steering"]
+        rate = st["rate"]
+        lines.append(f"  steering         {st['parameter']} in {st['parameter_min']}..{st['parameter_max']}, at most "
+                     f"{rate['max_per_s']:g}/s in steps of {rate['grid_step']}; {st['members_built']} members built, "
+                     + ("all in the valid set" if st["always_in_valid_set"] else "NOT all in the valid set"))
+        for g in st["segments"]:
+            heading = (f"heading {g['heading_rate_deg_s']:+.1f}°/s once settled" if g["heading_rate_deg_s"] is not None
+                       else "not settled")
+            whole = g["segment_heading_rate_deg_s"]
+            lines.append(f"    {g['from_s']:5.2f}–{g['to_s']:5.2f} s  {st['parameter']} -> {g['played']}"
+                         + (f" (asked {g['command']})" if g["played"] != g["command"] else "")
+                         + (f", reached at {g['reached_at_s']:.2f} s" if g["reached_at_s"] is not None
+                            else ", not reached")
+                         + f": {heading}" + (f" ({whole:+.1f}°/s over the segment)" if whole is not None else ""))
     if "render" in r:
         rr = r["render"]
         lines.append(f"  render           {'wrote ' + rr['path'] if rr['ok'] else 'failed: ' + rr['error']}")
