@@ -240,7 +240,8 @@ def select_family(res: Result, wanted: str | None, path: str) -> FamilyAnalysis:
     names = res.reported_families
     if wanted is not None:
         if wanted not in res.families:
-            raise UsageError(f"--name {wanted}: no family of that name in {path} (families: {', '.join(names) or 'none'})")
+            raise UsageError(f"--name {wanted}: no family of that name in {path} "
+                             f"(families: {', '.join(names) or 'none'})")
         return res.families[wanted]
     if len(names) == 1:
         return res.families[names[0]]

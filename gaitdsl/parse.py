@@ -570,7 +570,8 @@ class _ToAst(Transformer_NonRecursive):
 
     def _sum(self, seq: _Seq) -> _Read:
         """`seq` read as one affine value: its terms added, each sign applied."""
-        const, coefs, units = Fraction(0), {}, []
+        const, units = Fraction(0), []
+        coefs: dict[str, Fraction] = {}
         names: dict[str, ast.Name] = {}
         for k, t in enumerate(seq.terms):
             signed = t.coef is not None and str(t.coef.top)[:1] in "+-"

@@ -134,7 +134,7 @@ class GaitLexer(RegexLexer):
             (rf"\b(shape)(\s+)({_NAME})(\s*)(=){_SHAPE_REF}",
              bygroups(Keyword.Declaration, Whitespace, Name.Variable, Whitespace, Operator, Whitespace,
                       Name.Function)),
-            (rf"\b(buehler)(\s*)(\()", bygroups(Keyword, Whitespace, Punctuation), "buehler"),
+            (r"\b(buehler)(\s*)(\()", bygroups(Keyword, Whitespace, Punctuation), "buehler"),
             (r"\bkeyframes\b", Keyword, "keyframes"),
             include("number"),
             (rf"(?={_ANY_KEYWORD})", Keyword, "keyword"),
