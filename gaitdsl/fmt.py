@@ -293,7 +293,9 @@ def _events(node: Tree | Token) -> Iterator[_Piece | _Mark]:
             kids = child.children
             i = next(n for n, k in enumerate(kids) if isinstance(k, Token) and k == "{")
             j = max(n for n, k in enumerate(kids) if isinstance(k, Token) and k == "}")
-            marks = [_Mark("open", child, kids[i]), _Mark("items", child, items=tuple(kids[i + 1:j])),
+            # (the commas a keyframes block may have between its keyframes go: one per line, or a gap)
+            items = tuple(k for k in kids[i + 1:j] if not (isinstance(k, Token) and k == ","))
+            marks = [_Mark("open", child, kids[i]), _Mark("items", child, items=items),
                      _Mark("close", child, kids[j])]
             stack.append(iter([*kids[:i], *marks, *kids[j + 1:]]))
         else:

@@ -879,9 +879,12 @@ def _hint(expected: set[str], got: str | None) -> str | None:
                 "leg ID …, valid when …")
     if "JOINT" in expected and "GROUP" in expected:
         return "a robot block holds: leg, joint, com at, group, valid when, stance pause"
+    if {"SHAPE", "DUTY", "OFFSET"} <= expected and got is not None and re.fullmatch(r"[A-Za-z0-9_]+", got):
+        return ("a gait's `leg` setting names one leg: `leg 1 shape crank = …`, then `leg 2 …` "
+                "(a family's may name several: `leg 1 2 3 shape …`)")
     if got == "," and {"STANCE", "FLIGHT"} <= expected:
-        return ("keyframes are separated by spaces or new lines, not commas: "
-                "`keyframes linear { stance 0: 15 deg stance 1: -15 deg flight 0.5: 0 deg }`")
+        return ("one comma at most between two keyframes, and none before the first: "
+                "`keyframes linear { stance 0: 15 deg, stance 1: -15 deg, flight 0.5: 0 deg }`")
     if "FROM" in expected and "END" in expected:
         return ("a transition block holds: from G at X, to G at X, target period, "
                 "leg ID flight|pause T1 -> T2, end T, valid when")

@@ -386,3 +386,46 @@ def test_cubic_keyframes_are_not_proven_and_say_so(tmp_path):
     crank = next(j for j in res.families["f"].joints if j.joint == "crank")
     assert crank.max_speed is None and crank.fastest > 0
     assert [d.code for d in res.diagnostics if d.code == "G369"] == ["G369"]
+
+
+ISSUE_EXAMPLE = """import "@rise/rise.gait"
+family climb(turn in [-1, 1]) on rise {
+    period 1.2 s
+    offset 0 0.5 0 0.5 0 0.5
+    duty 0.62 + 0.05 turn
+    leg 1 2 3 shape crank = buehler(sweep 40 deg + 10 deg turn, center 0 deg)
+    leg 4 5 6 shape crank = buehler(sweep 40 deg - 10 deg turn, center 0 deg)
+    shape wing = keyframes linear { stance 0: 5 deg, stance 1: 5 deg, flight 0.5: 30 deg }
+}
+gait climb_left = climb(turn = -1)
+"""
+
+
+def test_the_issues_own_example_checks_as_written(tmp_path):
+    """The contract's example, commas between keyframes and all: valid over its whole range
+    (duty 0.57–0.67 keeps each tripod down past half a cycle), and its member is the gait
+    written out by hand."""
+    src = tmp_path / "climb.gait"
+    src.write_text(ISSUE_EXAMPLE, encoding="utf-8")
+    res = gaitdsl.check([str(src)])
+    assert not res.errors, res.errors
+    fa = res.families["climb"]
+    assert [(r.lo, r.hi, r.lo_included, r.hi_included) for r in fa.valid_set] == [(-1, 1, True, True)]
+    by_hand = tmp_path / "by_hand.gait"
+    by_hand.write_text(ISSUE_EXAMPLE.split("family")[0] + """gait climb_left on rise {
+    period 1.2 s
+    offset 0 0.5 0 0.5 0 0.5
+    duty 0.57
+    leg 1 shape crank = buehler(sweep 30 deg, center 0 deg)
+    leg 2 shape crank = buehler(sweep 30 deg, center 0 deg)
+    leg 3 shape crank = buehler(sweep 30 deg, center 0 deg)
+    leg 4 shape crank = buehler(sweep 50 deg, center 0 deg)
+    leg 5 shape crank = buehler(sweep 50 deg, center 0 deg)
+    leg 6 shape crank = buehler(sweep 50 deg, center 0 deg)
+    shape wing = keyframes linear { stance 0: 5 deg stance 1: 5 deg flight 0.5: 30 deg }
+}
+""", encoding="utf-8")
+    hand = gaitdsl.check([str(by_hand)])
+    assert not hand.errors, hand.errors
+    a, b = res.gaits["climb_left"].table(500), hand.gaits["climb_left"].table(500)
+    assert (a.position == b.position).all() and (a.contact == b.contact).all()

@@ -194,15 +194,46 @@ def test_report_html_says_what_it_wrote_and_checks_its_folder(gaitc, tmp_path):
     assert r.returncode == 2 and "is a folder" in r.stderr
 
 
-def test_commas_between_keyframes_get_a_hint_that_says_so(tmp_path):
-    """Found trying a gait of my own: `{ stance 0: 15 deg, stance 1: … }` said only
-    "unexpected `,`", with no hint."""
+def test_commas_between_keyframes_are_allowed_and_a_doubled_one_gets_a_hint(tmp_path):
+    """Found trying a gait of my own: `{ stance 0: 15 deg, stance 1: … }` was refused; the
+    families issue writes its keyframes that way, so one comma between two is allowed. Two
+    commas, or one before the first keyframe, are a syntax error whose hint says where they go."""
     from gaitdsl.errors import GaitError
     from gaitdsl.parse import parse_text
 
-    text = ("robot r { leg 1 joint hip rotary }\ngait g on r { period 1 s offset 0 duty 0.5\n"
-            "    shape hip = keyframes linear { stance 0: 15 deg, stance 1: -15 deg flight 0.5: 0 deg } }\n")
+    def text(keys: str) -> str:
+        return ("robot r { leg 1 joint hip rotary }\ngait g on r { period 1 s offset 0 duty 0.5\n"
+                f"    shape hip = keyframes linear {{ {keys} }} }}\n")
+
+    def keys(src: str) -> list[tuple[str, object, object]]:
+        out = []
+        for decl in parse_text(src, "k.gait").decls:
+            for setting in getattr(decl, "settings", ()):
+                value = getattr(setting, "value", None)
+                if hasattr(value, "keys") and hasattr(value, "interp"):
+                    out += [(k.part, k.at.value, k.angle.value) for k in value.keys]
+        return out
+
+    plain = keys(text("stance 0: 15 deg stance 1: -15 deg flight 0.5: 0 deg"))
+    assert len(plain) == 3
+    assert keys(text("stance 0: 15 deg, stance 1: -15 deg, flight 0.5: 0 deg,")) == plain
+    assert keys(text("stance 0: 15 deg,stance 1: -15 deg flight 0.5: 0 deg")) == plain
+    for bad in ("stance 0: 15 deg,, stance 1: -15 deg", ", stance 0: 15 deg"):
+        with pytest.raises(GaitError) as e:
+            parse_text(text(bad), "k.gait")
+        (d,) = e.value.diagnostics
+        assert d.code == "G102" and "one comma at most" in d.hint
+
+
+def test_several_legs_on_one_gait_leg_line_get_a_hint():
+    """`leg 1 2 shape …` is a family's way; in a gait it said only "unexpected `2`"."""
+    from gaitdsl.errors import GaitError
+    from gaitdsl.parse import parse_text
+
+    text = ("robot r { leg 1 leg 2 joint hip rotary }\ngait g on r { period 1 s offset 0 0.5 duty 0.5\n"
+            "    leg 1 2 shape hip = buehler(sweep 40 deg, center 0 deg) }\n")
     with pytest.raises(GaitError) as e:
         parse_text(text, "k.gait")
     (d,) = e.value.diagnostics
-    assert d.code == "G102" and "not commas" in d.hint
+    assert d.code == "G102" and (d.span.line, d.span.column) == (3, 11)
+    assert d.hint is not None and "names one leg" in d.hint
