@@ -333,7 +333,7 @@ class FamilyAnalysis:
     family: Family
     pieces: list[Piece]  # one parameter: the range in pieces
     diagnostics: list[Diagnostic] = field(default_factory=list)
-    # two parameters: the first member found invalid (point, why), None when the box is valid
+    # several parameters: the first member found invalid (point, why), None when the box is valid
     counterexample: tuple[tuple[Fraction, ...], str] | None = None
     joints: list[JointOverRange] = field(default_factory=list)  # one parameter: each joint over the range
 
@@ -343,8 +343,9 @@ class FamilyAnalysis:
 
     @property
     def decided(self) -> bool:
-        """Whether gaitc decided the family's validity (one or two parameters)."""
-        return len(self.family.params) <= 2
+        """Whether gaitc decided the family's validity: always, for any number of parameters
+        (a family too big to decide is an error, G368, and has no analysis)."""
+        return True
 
     @property
     def valid_set(self) -> list[Range]:
@@ -358,8 +359,8 @@ class FamilyAnalysis:
 
     @property
     def stance_ok(self) -> bool:
-        """Every member over the whole range (box) satisfies the rule; False when not decided."""
-        return self.decided and all(p.valid for p in self.pieces) and self.counterexample is None
+        """Every member over the whole range (box) satisfies the rule."""
+        return all(p.valid for p in self.pieces) and self.counterexample is None
 
     @property
     def ok(self) -> bool:
@@ -688,11 +689,9 @@ def _joint_diagnostics(family: Family, joints: list[JointOverRange]) -> list[Dia
 
 
 def _analyse_box(family: Family) -> FamilyAnalysis:
-    """A two-parameter family: valid when the member on every face is; else the first
-    invalid member found, as a counterexample."""
+    """A family of several parameters: valid when the member on every face is; else the
+    first invalid member found, as a counterexample."""
     out = FamilyAnalysis(family, [])
-    if len(family.params) != 2:
-        return out
     for probe in family.probes:
         piece = _piece(probe, Fraction(0), Fraction(0), True)
         if not piece.valid:

@@ -290,11 +290,12 @@ UNKNOWN_FAMILY = ErrorCode(
     'G367', 'unknown family', 'error',
     'gait left = clim(turn = -1)',
     'Name a family declared in this file or in one it imports.')
-FAMILY_NOT_DECIDED = ErrorCode(
-    'G368', 'the validity of a family of more than two parameters is not decided', 'warning',
-    'family f(a in [0, 1], b in [0, 1], c in [0, 1]) on r { … }',
-    'gaitc decides families of one or two parameters exactly; check the members you use one by one, or fix all '
-    'but two parameters.')
+FAMILY_TOO_BIG = ErrorCode(
+    'G368', "a family's parameter range has too many cells to decide its validity", 'error',
+    'family f(k in [0, 1]) on r { offset 0 (0.5 + 20000 k) … }',
+    "Narrow the parameters' ranges, or fix some of the parameters: gaitc checks one member per cell of the "
+    "range where the events keep their order, and stops past 10,000 breakpoints (one parameter) or 20,000 "
+    "members (several).")
 FAMILY_JOINT_BOUND = ErrorCode(
     'G369', "a joint's speed over a family's range is not proven within its max speed", 'warning',
     'family f(k in [0, 1]) on r { … shape crank = keyframes cubic { … stance 1: 40 deg + 20 deg k … } }',

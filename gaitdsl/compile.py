@@ -232,16 +232,14 @@ def family_schedule(fa: FamilyAnalysis, axes: list[tuple[str, list[Fraction]]], 
 
 def _valid_boxes(fa: FamilyAnalysis, gridded: list[str], fixed: dict[str, Fraction]):
     """The valid set over the gridded parameters as boxes (lo, hi, lo included, hi included per
-    parameter): one parameter, its maximal intervals; two, the whole box when it is valid, else the
-    valid boxes found (closed), cut at the fixed parameter's value when one is fixed."""
+    parameter): one parameter, its maximal intervals; several, the whole box when it is valid, else
+    the valid boxes found (closed), cut at the fixed parameters' values."""
     fam = fa.family
     names = [p.name for p in fam.params]
     if len(fam.params) == 1:
         vs = fa.valid_set
         return ([[r.lo] for r in vs], [[r.hi] for r in vs], [[r.lo_included] for r in vs],
                 [[r.hi_included] for r in vs])
-    if not fa.decided:
-        return [], [], [], []
     boxes = [tuple((p.lo, p.hi) for p in fam.params)] if fa.stance_ok else list(fam.boxes)
     lo, hi, lo_in, hi_in = [], [], [], []
     for box in boxes:

@@ -268,8 +268,6 @@ def _box_summary(a) -> str:
 
     f = a.family
     whole = _box_text(f, [(p.lo, p.hi) for p in f.params])
-    if not a.decided:
-        return f"{f.source}: family {f.name}: not decided ({len(f.params)} parameters)"
     if a.counterexample is None:
         return f"{f.source}: family {f.name}: valid for every {whole}"
     point, why = a.counterexample

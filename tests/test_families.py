@@ -6,6 +6,7 @@ and checked by gaitc as any gait is."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import random
@@ -271,11 +272,96 @@ def test_two_parameters_the_whole_box_exactly(tmp_path, params, valid):
     assert bool(res.errors) is not valid
 
 
-def test_three_parameters_are_not_decided_and_say_so(tmp_path):
-    res = gaitdsl.check([_write(tmp_path, TWO, "gait m = f(k = 0, q = 0, z = 0)\n",
-                                "k in [0, 1], q in [0, 1], z in [0, 1]").as_posix()])
-    assert [d.code for d in res.diagnostics] == ["G368"]
-    assert not res.families["f"].ok and res.gaits["m"].stance.valid
+# ------------------------------------------------------------------ three and more parameters
+
+THREE = ("period 1 s\noffset 0 (0.5 + 0.2 q) 0 (0.5 + 0.2 q)\nduty 0.6 - 0.2 k - 0.2 z\n"
+         "shape hip = buehler(sweep 40 deg, center 0 deg)")
+
+
+def _three_valid(pt: dict[str, Fraction]) -> bool:
+    """THREE's member is valid exactly here: the second pair lands before the first lifts
+    (0.5 + 0.2 q <= duty) and lifts after the first lands again (0.5 + 0.2 q + duty >= 1)."""
+    return pt["k"] + pt["q"] + pt["z"] <= Fraction(1, 2) and pt["k"] - pt["q"] + pt["z"] <= Fraction(1, 2)
+
+
+def _member3(tmp_path: Path, body: str, point: dict[str, Fraction], params: str) -> bool:
+    args = ", ".join(f"{n} = {v.numerator}/{v.denominator}" for n, v in point.items())
+    res = gaitdsl.check([_write(tmp_path, body, f"gait m = f({args})\n", params).as_posix()])
+    m = res.gaits.get("m")
+    return m is not None and m.stance.valid
+
+
+@pytest.mark.parametrize("params,valid", [("k in [0, 1/6], q in [0, 1/6], z in [0, 1/6]", True),
+                                          ("k in [0, 1/6], q in [0, 1/6], z in [0, 0.167]", False),
+                                          ("k in [0, 1/8], q in [0, 1/8], z in [0, 1/4]", True),
+                                          ("k in [0, 1/8], q in [-1/8, 1/8], z in [1/4, 0.2501]", False)])
+def test_three_parameters_the_whole_box_exactly(tmp_path, params, valid):
+    # the invalid boxes leave the valid set only near one corner
+    res = gaitdsl.check([_write(tmp_path, THREE, "", params).as_posix()])
+    rep = res.families["f"].report()
+    assert rep["decided"] is True and rep["valid"] is valid
+    assert [d.code for d in res.errors] == ([] if valid else ["G366"])
+    if not valid:
+        pt = {n: Fraction(v) for n, v in rep["counterexample"]["point"].items()}
+        assert not _three_valid(pt) and not _member3(tmp_path, THREE, pt, params)
+
+
+def test_three_parameters_counterexample_and_valid_boxes_are_members_own_verdicts(tmp_path):
+    params = "k in [0, 1], q in [0, 1], z in [0, 1]"
+    res = gaitdsl.check([_write(tmp_path, THREE, "", params).as_posix()])
+    rep = res.families["f"].report()
+    assert rep["valid"] is False and rep["valid_boxes"]
+    rng = random.Random(5)
+    for box in rep["valid_boxes"]:
+        bounds = {b["name"]: (Fraction(b["min"]), Fraction(b["max"])) for b in box}
+        assert all(_three_valid(dict(zip(bounds, c, strict=True)))  # every corner is a valid member
+                   for c in itertools.product(*bounds.values()))
+        for _ in range(4):
+            pt = {n: lo + (hi - lo) * Fraction(rng.randint(0, 50), 50) for n, (lo, hi) in bounds.items()}
+            assert _member3(tmp_path, THREE, pt, params)
+    text = res.families["f"].summary_lines()[0]
+    assert "not valid for every k in [0, 1], q in [0, 1], z in [0, 1]; at " in text and "valid boxes: " in text
+
+
+def test_four_parameters_are_decided(tmp_path):
+    body = THREE.replace("- 0.2 z", "- 0.1 z - 0.1 w")  # valid exactly where k + q + (z + w) / 2 <= 1/2
+    ok = "k in [0, 1/8], q in [0, 1/8], z in [0, 1/4], w in [0, 1/4]"
+    assert gaitdsl.check([_write(tmp_path, body, "", ok).as_posix()]).families["f"].ok
+    bad = "k in [0, 1/8], q in [0, 1/8], z in [0, 1/4], w in [0, 0.2501]"
+    rep = gaitdsl.check([_write(tmp_path, body, "", bad).as_posix()]).families["f"].report()
+    pt = {n: Fraction(v) for n, v in rep["counterexample"]["point"].items()}
+    assert pt["k"] + pt["q"] + (pt["z"] + pt["w"]) / 2 > Fraction(1, 2)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_three_parameter_families_agree_with_their_members(tmp_path, seed):
+    """Random affine offsets and duties in three parameters: a box called valid has only valid
+    members at random points (corners included), and a counterexample is an invalid member."""
+    rng = random.Random(seed)
+    sc = 0.6 if seed % 2 else 1.0  # narrower on odd seeds, so that some families are valid
+
+    def aff(c: float, spread: float) -> str:
+        terms = [f"{c:g}"] + [f"{rng.choice('+-')} {rng.randint(0, 10) * spread / 10:g} {n}" for n in "kqz"]
+        return "(" + " ".join(terms) + ")"
+
+    body = (f"period 1 s\noffset 0 {aff(0.5, 0.1 * sc)} {aff(0.25, 0.05 * sc)} {aff(0.75, 0.05 * sc)}\n"
+            f"duty {aff(0.62, 0.08 * sc)} {aff(0.62, 0.08 * sc)} {aff(0.6, 0.08 * sc)} {aff(0.6, 0.08 * sc)}\n"
+            "shape hip = buehler(sweep 40 deg, center 0 deg)")
+    params = "k in [0, 1], q in [-1, 0], z in [0, 1/2]"
+    res = gaitdsl.check([_write(tmp_path, body, "", params).as_posix()])
+    rep = res.families["f"].report()
+    if rep["valid"]:
+        grid = [[Fraction(0), Fraction(1)], [Fraction(-1), Fraction(0)], [Fraction(0), Fraction(1, 2)]]
+        for _ in range(8):
+            pt = dict(zip("kqz", (rng.choice(g) if rng.random() < 0.5 else g[0] + (g[1] - g[0]) *
+                                  Fraction(rng.randint(0, 97), 97) for g in grid), strict=True))
+            assert _member3(tmp_path, body, pt, params)
+    else:
+        pt = {n: Fraction(v) for n, v in rep["counterexample"]["point"].items()}
+        assert not _member3(tmp_path, body, pt, params)
+        for box in rep["valid_boxes"]:
+            corner = {b["name"]: Fraction(b["max"]) for b in box}
+            assert _member3(tmp_path, body, corner, params)
 
 
 # ------------------------------------------------------------------ joints over the range

@@ -5,6 +5,7 @@ checking that as a gait block (docs/families.md)."""
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -19,8 +20,8 @@ from .gait import gait
 from .names import did_you_mean, lookup, robot_ref
 
 MAX_BREAKPOINTS = 10_000  # per family: beyond it the member checks would take minutes
-MAX_PROBES = 20_000  # members checked for a two-parameter family (each a full gait check)
-MAX_BOXES = 8  # valid boxes reported for a two-parameter family
+MAX_PROBES = 20_000  # members checked for a family of several parameters (each a full gait check)
+MAX_BOXES = 8  # valid boxes reported for a family of several parameters
 
 
 def exact_text(x: Fraction) -> str:
@@ -151,8 +152,8 @@ def breakpoints(events: tuple[tuple[Affine, ...], ...], atoms: list[Affine], par
             return None
     for a in atoms:
         for edge in (0, 1):
-            b = a.coefs[0]
-            if b != 0 and lo <= (x := (edge - a.const) / b) <= hi:
+            slope = a.coefs[0]
+            if slope != 0 and lo <= (x := (edge - a.const) / slope) <= hi:
                 found.add(x)
     return sorted(found)
 
@@ -209,13 +210,13 @@ def family(ctx: Context, d: ast.FamilyDecl) -> Family | None:
     if len(params) == 1:
         bps = breakpoints(events, atoms, params[0])
         if bps is None:
-            col.add(codes.FAMILY_INVALID, f"family {d.name.text!r} has more than {MAX_BREAKPOINTS} points where its "
+            col.add(codes.FAMILY_TOO_BIG, f"family {d.name.text!r} has more than {MAX_BREAKPOINTS} points where its "
                     "events change order", d.name.span, "narrow the parameter's range")
             return None
-        points = [bps[0]]
+        xs = [bps[0]]
         for a, b in zip(bps, bps[1:], strict=False):
-            points += [(a + b) / 2, b]
-        checked = [_probe(ctx, d, names, (x,), key) for x in points]
+            xs += [(a + b) / 2, b]
+        checked = [_probe(ctx, d, names, (x,), key) for x in xs]
         if all(p.gait is None for p, _ in checked):  # no member is a gait: say why, where it is written
             p, ds = checked[0]
             col.extend(diag(x.code, x.message, x.span, x.hint,
@@ -223,25 +224,25 @@ def family(ctx: Context, d: ast.FamilyDecl) -> Family | None:
                        for x in ds)
             return None
         probes = tuple(p for p, _ in checked)
-        boxes: tuple = ()
-    elif len(params) == 2:
+        boxes: tuple[Box, ...] = ()
+    else:
         bps = []
-        plane = _Plane(ctx, d, names, key, _lines(events, atoms, params))
-        box = ((params[0].lo, params[0].hi), (params[1].lo, params[1].hi))
+        plane = _Arrangement(ctx, d, names, key, _planes(events, atoms, params))
+        box = tuple((p.lo, p.hi) for p in params)
         points = plane.faces(box)
         if points is None:
-            col.add(codes.FAMILY_INVALID, f"family {d.name.text!r} has more than {MAX_PROBES} faces in its "
-                    "parameter box where its events change order", d.name.span, "narrow the parameters' ranges")
+            col.add(codes.FAMILY_TOO_BIG, f"family {d.name.text!r} has more than {MAX_PROBES} faces in its "
+                    "parameter box where its events change order", d.name.span,
+                    "narrow the parameters' ranges" + (", or fix some of them" if len(params) > 2 else ""))
             return None
         probes = tuple(plane.probe(x) for x in points)
         if all(p.gait is None for p in probes):
-            return _no_member(ctx, d, names, key, probes[0].point)
-        boxes = () if all(plane.valid(x) for x in points) else plane.valid_boxes(box, points)
-    else:
-        col.add(codes.FAMILY_NOT_DECIDED, f"family {d.name.text!r} has {len(params)} parameters: gaitc decides the "
-                "validity of families of one or two parameters", d.span,
-                "check members (`gait m = F(…)`) one by one, or fix all but two parameters")
-        bps, probes, boxes = [], (), ()
+            _no_member(ctx, d, names, key, probes[0].point)
+            return None
+        plane.box = box
+        plane.index(points)
+        boxes = () if not plane.bad else plane.valid_boxes(box, points)
+
     def build(name: str, point: tuple[Fraction, ...]) -> tuple[Gait | None, list[Diagnostic]]:
         with _isolated(ctx) as mine:
             g = gait(ctx, _as_gait(d, ast.Name(name, d.name.span), dict(zip(names, point, strict=True)), d.span),
@@ -260,33 +261,41 @@ def _no_member(ctx: Context, d: ast.FamilyDecl, names: list[str], key: str, poin
                    for x in ds)
 
 
-# ------------------------------------------------------------------ two parameters
-# The lines a·p = c of the parameter plane where two events meet (mod 1), an event crosses
-# the cycle's origin, or a value crosses 0 or 1: validity is constant on each face (vertex,
-# edge, open cell) of their arrangement, so one member per face decides the box exactly.
+# ------------------------------------------------------------------ several parameters
+# The hyperplanes a·p = c of the parameter box where two events meet (mod 1), an event
+# crosses the cycle's origin, or a value crosses 0 or 1: validity is constant on each face
+# (vertex, edge, …, open cell) of their arrangement, so one member per face decides the box
+# exactly. A point on every face comes from slicing: fix the first parameter at the first
+# coordinate of every vertex and half-way between two of them; each slice is an arrangement
+# of one dimension less (docs/families.md).
 
-Line = tuple[Fraction, Fraction, Fraction]  # a x + b y = c, scaled so the first nonzero of a, b is 1
+Plane = tuple[tuple[Fraction, ...], Fraction]  # a·p = c, scaled so the first nonzero of a is 1
+Box = tuple[tuple[Fraction, Fraction], ...]  # (lo, hi) per parameter
+Point = tuple[Fraction, ...]
+MAX_SYSTEMS = 2_000_000  # d×d systems solved for one box's vertices: beyond it, say it is too big
 
 
-def _norm(a: Fraction, b: Fraction, c: Fraction) -> Line:
-    k = a if a != 0 else b
-    return (a / k, b / k, c / k)
+def _norm(a: tuple[Fraction, ...], c: Fraction) -> Plane:
+    k = next(x for x in a if x != 0)
+    return (tuple(x / k for x in a), c / k)
 
 
-def _lines(events: tuple[tuple[Affine, ...], ...], atoms: list[Affine], params: tuple[Param, ...]) -> list[Line]:
-    (x0, x1), (y0, y1) = (params[0].lo, params[0].hi), (params[1].lo, params[1].hi)
-    out: set[Line] = set()
+def _planes(events: tuple[tuple[Affine, ...], ...], atoms: list[Affine], params: tuple[Param, ...]) -> list[Plane]:
+    """Where an event, or the difference of two, is a whole number inside the box (the whole
+    numbers between its least and greatest value at the box's corners), and where a value
+    is 0 or 1."""
+    corners = list(itertools.product(*((p.lo, p.hi) for p in params)))
+    out: set[Plane] = set()
 
     def add(f: Affine, values: range | tuple[int, ...]) -> None:
-        a, b = f.coefs
-        if a == 0 and b == 0:
+        if all(x == 0 for x in f.coefs):
             return
         for k in values:
-            out.add(_norm(a, b, k - f.const))
+            out.add(_norm(f.coefs, k - f.const))
 
     def whole(f: Affine) -> range:
-        corners = [f.at((x, y)) for x in (x0, x1) for y in (y0, y1)]
-        return range(math.ceil(min(corners)), math.floor(max(corners)) + 1)
+        at = [f.at(x) for x in corners]
+        return range(math.ceil(min(at)), math.floor(max(at)) + 1)
 
     flat = [e for leg in events for e in leg]
     for i, e in enumerate(flat):
@@ -298,92 +307,193 @@ def _lines(events: tuple[tuple[Affine, ...], ...], atoms: list[Affine], params: 
     return sorted(out)
 
 
-class _Plane:
-    """A two-parameter family's arrangement, and its members checked once per point."""
+def _solve(rows: tuple[Plane, ...]) -> Point | None:
+    """The one point on every plane of `rows` (d planes in d dimensions), exactly; None when
+    they are not independent."""
+    n = len(rows)
+    m = [[*a, c] for a, c in rows]
+    for col in range(n):
+        piv = next((r for r in range(col, n) if m[r][col] != 0), None)
+        if piv is None:
+            return None
+        m[col], m[piv] = m[piv], m[col]
+        head = m[col][col]
+        m[col] = [x / head for x in m[col]]
+        for r in range(n):
+            if r != col and m[r][col] != 0:
+                k = m[r][col]
+                m[r] = [x - k * y for x, y in zip(m[r], m[col], strict=True)]
+    return tuple(m[r][n] for r in range(n))
 
-    def __init__(self, ctx: Context, d: ast.FamilyDecl, names: list[str], key: str, lines: list[Line]):
-        self.ctx, self.d, self.names, self.key, self.lines = ctx, d, names, key, lines
-        self.cache: dict[tuple[Fraction, ...], Probe] = {}
-        self.checked = 0
 
-    def probe(self, x: tuple[Fraction, ...]) -> Probe:
+def _meets(plane: Plane, box: Box) -> bool:
+    """Whether the plane meets the closed box."""
+    a, c = plane
+    lo = sum((min(x * b0, x * b1) for x, (b0, b1) in zip(a, box, strict=True)), Fraction(0))
+    hi = sum((max(x * b0, x * b1) for x, (b0, b1) in zip(a, box, strict=True)), Fraction(0))
+    return lo <= c <= hi
+
+
+def _inside(x: Point, box: Box) -> bool:
+    return all(b0 <= v <= b1 for v, (b0, b1) in zip(x, box, strict=True))
+
+
+def _walls(box: Box) -> list[Plane]:
+    d = len(box)
+    unit = [tuple(Fraction(int(i == k)) for i in range(d)) for k in range(d)]
+    return [(unit[k], v) for k, (lo, hi) in enumerate(box) for v in (lo, hi)]
+
+
+def _between(xs: list[Fraction]) -> list[Fraction]:
+    return [(u + v) / 2 for u, v in zip(xs, xs[1:], strict=False)]
+
+
+class _Arrangement:
+    """A family's arrangement of planes over its box of two or more parameters, and its
+    members checked once per point."""
+
+    def __init__(self, ctx: Context, d: ast.FamilyDecl, names: list[str], key: str, planes: list[Plane]):
+        self.ctx, self.d, self.names, self.key, self.planes = ctx, d, names, key, planes
+        self.cache: dict[Point, Probe] = {}
+        self.solved: dict[tuple[Plane, ...], Point | None] = {}
+        self.box: Box = ()
+        self.by_sign: dict[tuple[int, ...], bool] = {}
+        self.bad: list[Point] = []
+        self.boxes_seen: dict[Box, bool] = {}
+        self.live: list[Plane] = []
+        self.signs: dict[Point, tuple[int, ...]] = {}
+
+    def probe(self, x: Point) -> Probe:
         if x not in self.cache:
             self.cache[x] = _probe(self.ctx, self.d, self.names, x, self.key)[0]
         return self.cache[x]
 
-    def valid(self, x: tuple[Fraction, ...]) -> bool:
+    def valid(self, x: Point) -> bool:
         g = self.probe(x).gait
         return g is not None and stance_valid(g)
 
-    def _critical(self, box) -> tuple[list[Line], list[Fraction], list[Fraction]]:
-        """The lines with the box's edges, and the sorted x and y coordinates of every vertex
-        of their arrangement inside the box (the box's corners among them)."""
-        (x0, x1), (y0, y1) = box
-        zero, one = Fraction(0), Fraction(1)
-        lines = [*self.lines, (zero, one, y0), (zero, one, y1), (one, zero, x0), (one, zero, x1)]
-        xs, ys = {x0, x1}, {y0, y1}
-        for i, (a, b, c) in enumerate(lines):
-            for a2, b2, c2 in lines[i + 1:]:
-                det = a * b2 - a2 * b
-                if det != 0:
-                    x, y = (c * b2 - c2 * b) / det, (a * c2 - a2 * c) / det
-                    if x0 <= x <= x1 and y0 <= y <= y1:
-                        xs.add(x)
-                        ys.add(y)
-        return lines, sorted(xs), sorted(ys)
+    def _vertex(self, rows: tuple[Plane, ...]) -> Point | None:
+        if rows not in self.solved:
+            self.solved[rows] = _solve(rows)
+        return self.solved[rows]
 
-    def faces(self, box) -> list[tuple[Fraction, Fraction]] | None:
-        """A point on every face of the arrangement inside `box` (with the box's own edges):
-        on the vertical through each vertex and half-way between two such verticals, every
-        crossing with a line and the midpoint between two crossings. Between two verticals
-        no lines cross, so each open cell and each edge meets a half-way vertical, and every
-        vertex and vertical edge lies on a vertical through a vertex."""
-        (x0, x1), (y0, y1) = box
-        lines, cols, _ = self._critical(box)
-        verticals = sorted(cols + [(u + v) / 2 for u, v in zip(cols, cols[1:], strict=False)])
-        out: list[tuple[Fraction, Fraction]] = []
-        for x in verticals:
-            ys = sorted({y0, y1} | {(c - a * x) / b for a, b, c in lines if b != 0 and y0 <= (c - a * x) / b <= y1})
-            out += [(x, y) for y in ys] + [(x, (u + v) / 2) for u, v in zip(ys, ys[1:], strict=False)]
+    def _critical(self, planes: list[Plane], box: Box) -> list[Fraction] | None:
+        """The sorted first coordinates of every vertex inside `box` of the arrangement of
+        `planes` with the box's walls (d independent planes meeting in one point; the box's
+        corners among them). None when there are more than MAX_SYSTEMS systems to solve."""
+        d = len(box)
+        rows = [*planes, *_walls(box)]
+        if math.comb(len(rows), d) > MAX_SYSTEMS:
+            return None
+        xs = {box[0][0], box[0][1]}
+        for sub in itertools.combinations(rows, d):
+            x = self._vertex(sub) if d > 2 else _solve(sub)  # (a slice's planes are new each time)
+            if x is not None and _inside(x, box):
+                xs.add(x[0])
+        return sorted(xs)
+
+    def faces(self, box: Box, planes: list[Plane] | None = None) -> list[Point] | None:
+        """A point on every face of the arrangement inside `box` (with the box's own walls):
+        every slice at the first coordinate of a vertex, and half-way between two such, and
+        on each slice (an arrangement of one dimension less) a point on each of its faces;
+        in one dimension, every root and the midpoint between two. Between two slices through
+        vertices the first coordinate of no vertex lies, so a face whose first coordinates
+        span an interval has a vertex at each end (the least and greatest first coordinate of
+        its closure, a polytope) and meets a half-way slice; a face of one first coordinate
+        lies in the slice through its vertices. A face met by a slice is a face of the
+        slice's arrangement, which the slice's points meet. None past MAX_PROBES points."""
+        planes = [p for p in (self.planes if planes is None else planes) if _meets(p, box)]
+        (x0, x1), rest = box[0], box[1:]
+        if not rest:
+            roots = sorted({x0, x1} | {c / a[0] for a, c in planes if x0 <= c / a[0] <= x1})
+            return [(x,) for x in roots + _between(roots)]
+        cols = self._critical(planes, box)
+        if cols is None:
+            return None
+        out: list[Point] = []
+        for x in sorted(cols + _between(cols)):
+            cut = {_norm(a[1:], c - a[0] * x) for a, c in planes if any(v != 0 for v in a[1:])}
+            inner = self.faces(rest, sorted(cut))
+            if inner is None:
+                return None
+            out += [(x, *p) for p in inner]
             if len(out) > MAX_PROBES:
                 return None
         return out
 
-    def box_valid(self, box) -> bool:
-        pts = self.faces(box)
-        return pts is not None and all(self.valid(p) for p in pts)
+    def index(self, points: list[Point]) -> None:
+        """Record the verdict of the member at each of `points` (one on every face of the
+        whole box) by its face's sign vector: a face is the set of points on one side of, or
+        on, each plane and wall (convex, so one face per sign vector), and validity is the
+        same all over it. A sub-box's faces are then decided by lookup, with no member built."""
+        self.live = [p for p in self.planes if _meets(p, self.box)]  # the others keep one side
+        self.by_sign = {self._sign(x): self.valid(x) for x in points}
+        self.bad = [x for x in points if not self.by_sign[self._sign(x)]]
 
-    def valid_boxes(self, box, points) -> tuple:
+    def _sign(self, x: Point) -> tuple[int, ...]:
+        if x in self.signs:
+            return self.signs[x]
+        out = []
+        for a, c in self.live:
+            v = sum((ai * xi for ai, xi in zip(a, x, strict=True)), Fraction(0)) - c
+            out.append((v > 0) - (v < 0))
+        out += [(v > lo) - (v < lo) + (v > hi) - (v < hi) for v, (lo, hi) in zip(x, self.box, strict=True)]
+        self.signs[x] = sign = tuple(out)
+        return sign
+
+    def _valid_at(self, x: Point) -> bool:
+        sign = self._sign(x)
+        return self.by_sign[sign] if sign in self.by_sign else self.valid(x)
+
+    def box_valid(self, box: Box) -> bool:
+        if any(_inside(x, box) for x in self.bad):
+            return False
+        if box not in self.boxes_seen:
+            pts = self.faces(box)
+            self.boxes_seen[box] = pts is not None and all(self._valid_at(p) for p in pts)
+        return self.boxes_seen[box]
+
+    def valid_boxes(self, box: Box, points: list[Point]) -> tuple[Box, ...]:
         """Valid boxes on the grid of the probes' coordinates (vertices and the midpoints between
-        them): from each valid point not yet covered, the grid cell above and right of it grown
-        one grid step at a time, in each direction while the box stays valid (each box decided
-        exactly, as the whole box is)."""
-        xs, ys = sorted({p[0] for p in points}), sorted({p[1] for p in points})
-        found: list = []
-        for sx, sy in (p for p in points if self.valid(p)):
+        them): from each valid point not yet covered, the grid cell above it in every
+        coordinate, each of its 2·d sides in turn pushed out as far as the box stays valid
+        (a binary search: a box inside a valid box is valid), until no side moves. Each box
+        is decided exactly, as the whole box is. Maximal on that grid, not necessarily among
+        all boxes."""
+        d = len(box)
+        grid = [sorted({p[k] for p in points}) for k in range(d)]
+        found: list[Box] = []
+
+        def box_of(ix: list[int]) -> Box:
+            return tuple((grid[k][ix[2 * k]], grid[k][ix[2 * k + 1]]) for k in range(d))
+
+        for start in (p for p in points if self._valid_at(p)):
             if len(found) >= MAX_BOXES:
                 break
-            if any(bx[0][0] <= sx <= bx[0][1] and bx[1][0] <= sy <= bx[1][1] for bx in found):
+            if any(_inside(start, bx) for bx in found):
                 continue
-            i = max(k for k, x in enumerate(xs) if x <= sx)
-            j = max(k for k, y in enumerate(ys) if y <= sy)
-            at = [i, min(i + 1, len(xs) - 1), j, min(j + 1, len(ys) - 1)]  # grid indices lo x, hi x, lo y, hi y
-
-            def box_of(k: list[int]):
-                return ((xs[k[0]], xs[k[1]]), (ys[k[2]], ys[k[3]]))
-
+            at: list[int] = []  # grid indices: lo, hi of the first coordinate, lo, hi of the second, …
+            for k in range(d):
+                i = max(n for n, v in enumerate(grid[k]) if v <= start[k])
+                at += [i, min(i + 1, len(grid[k]) - 1)]
             if not self.box_valid(box_of(at)):
                 continue
             grown = True
             while grown:
                 grown = False
-                for side, step in ((0, -1), (1, 1), (2, -1), (3, 1)):
-                    trial = list(at)
-                    trial[side] += step
-                    if not (0 <= trial[side] < (len(xs) if side < 2 else len(ys))):
-                        continue
-                    if self.box_valid(box_of(trial)):
-                        at, grown = trial, True
+                for side in range(2 * d):
+                    up = side % 2 == 1
+                    ok, far = at[side], len(grid[side // 2]) - 1 if up else 0  # ok is valid; is far?
+                    while ok != far:
+                        mid = (ok + far + 1) // 2 if up else (ok + far) // 2
+                        trial = list(at)
+                        trial[side] = mid
+                        if self.box_valid(box_of(trial)):
+                            ok = mid
+                        else:
+                            far = mid - 1 if up else mid + 1
+                    if ok != at[side]:
+                        at[side], grown = ok, True
             found.append(box_of(at))
         return tuple(found)
 
@@ -426,7 +536,8 @@ def member(ctx: Context, d: ast.MemberDecl) -> Gait | None:
             if not p.lo <= a.value.value <= p.hi:
                 col.add(codes.BAD_MEMBER, f"{a.name.text} = {a.value.text} is outside its range "
                         f"[{exact_text(p.lo)}, {exact_text(p.hi)}]", a.value.span,
-                        f"family {fam.name!r} is declared for {a.name.text} in [{exact_text(p.lo)}, {exact_text(p.hi)}]")
+                        f"family {fam.name!r} is declared for {a.name.text} in "
+                        f"[{exact_text(p.lo)}, {exact_text(p.hi)}]")
                 ok = False
             env[a.name.text] = a.value.value
     missing = [n for n in names if n not in env and all(a.name.text != n for a in d.args)]
