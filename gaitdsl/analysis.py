@@ -336,6 +336,7 @@ class FamilyAnalysis:
     # several parameters: the first member found invalid (point, why), None when the box is valid
     counterexample: tuple[tuple[Fraction, ...], str] | None = None
     joints: list[JointOverRange] = field(default_factory=list)  # one parameter: each joint over the range
+    box_joints: list[JointOverBox] = field(default_factory=list)  # several parameters: each joint over the box
 
     @property
     def name(self) -> str:
@@ -688,6 +689,126 @@ def _joint_diagnostics(family: Family, joints: list[JointOverRange]) -> list[Dia
     return ds
 
 
+@dataclass(frozen=True)
+class JointOverBox:
+    """One joint of a family of several parameters over its whole box (docs/families.md,
+    "Joints over the range").
+
+    `speed_bound` is a guaranteed upper bound of the joint's speed over every member of the
+    box, where every leg plays a buehler clock or linear keyframes with one stance window:
+    each curve segment moves at |N| / (W · T), N its angle change, W its width in phase and
+    T the period, each affine in the parameters, so |N| is at most its largest value at a
+    corner of the box and W · T at least the product of their least values at the corners
+    (both positive there, so positive over the box), raised by 10⁻¹² relative so that float
+    rounding does not put a member above it. It is not the supremum: the corner
+    that maximises N need not minimise W or T. None where it is not proven (cubic
+    keyframes, several windows, a corner member that is not a gait, or values that are not
+    affine). `fastest` is the fastest member checked (a lower bound). The angle range is
+    over the keyframes at the box's corners, where an affine angle has its extremes: exact
+    for linear keyframes, keyframes only for cubic (`angles_exact` False). A keyframe outside
+    a limited joint's range is not reported here: the member there is not a gait, so the
+    family's verdict says so, and its valid boxes end where the keyframe meets the limit
+    (`check.family` makes that a plane)."""
+
+    joint: str
+    speed_bound: float | None  # rad/s; math.inf where a segment's width or the period reaches 0 at a corner
+    fastest: float
+    fastest_at: tuple[Fraction, ...]
+    lowest: float | None  # rad, limited joints
+    highest: float | None
+    angles_exact: bool
+
+
+def _segments(g: Gait, i: int, j: int) -> tuple[list[float], list[float]] | None:
+    """Each segment's angle change N and width W of leg `i`'s joint `j` curve in member `g`."""
+    try:
+        c = build_leg_curve(g.shapes[i][j], g.steps(i), g.robot.joints[j])
+    except ShapeProblem:
+        return None
+    n = (c.coef[:, 1] + c.slope) * c.widths
+    return [float(x) for x in n], [float(w) for w in c.widths]
+
+
+def box_joints(family: Family) -> list[JointOverBox]:
+    """Each joint over the box of a family of several parameters (see `JointOverBox`)."""
+    import itertools
+
+    robot, params = family.robot, family.params
+    by_point = {p.point: p.gait for p in family.probes}
+    corners = [by_point.get(c) for c in itertools.product(*((p.lo, p.hi) for p in params))]
+    whole = all(g is not None for g in corners) and not any(g.windowed for g in corners if g is not None)
+    gs = [g for g in corners if g is not None]
+    legs = range(len(robot.legs))
+    out = []
+    for j, joint in enumerate(robot.joints):
+        fastest, fastest_at = 0.0, tuple(p.lo for p in params)
+        for probe in family.probes:
+            g = probe.gait
+            for i in legs if g is not None else ():
+                assert g is not None
+                try:
+                    rate = float(build_leg_curve(g.shapes[i][j], g.steps(i), joint).max_rate()) * float(g.frequency)
+                except ShapeProblem:
+                    continue
+                if rate > fastest:
+                    fastest, fastest_at = rate, probe.point
+        bound: float | None = None
+        if whole and all(g.shapes[i][j].kind != "cubic" for g in gs for i in legs):
+            bound = 0.0
+            t_min = min(float(g.period) for g in gs)
+            for i in legs:
+                segs = [_segments(g, i, j) for g in gs]
+                if any(sg is None for sg in segs) or len({len(sg[0]) for sg in segs if sg is not None}) != 1:
+                    bound = None
+                    break
+                for k in range(len(segs[0][0])):  # type: ignore[index]
+                    n_max = max(abs(sg[0][k]) for sg in segs if sg is not None)
+                    w_min = min(sg[1][k] for sg in segs if sg is not None)
+                    if n_max == 0:
+                        continue
+                    top = math.inf if w_min <= 0 or t_min <= 0 else n_max / (w_min * t_min) * (1 + 1e-12)
+                    bound = max(bound, top)
+        lowest = highest = None
+        exact = all(g.shapes[i][j].kind != "cubic" for g in gs for i in legs)
+        if joint.kind == "limited":
+            angles = [x[2] for g in gs for i in legs for x in g.shapes[i][j].keys]
+            if angles:
+                lowest, highest = min(angles), max(angles)
+        out.append(JointOverBox(joint.name, bound, fastest, fastest_at, lowest, highest, exact))
+    return out
+
+
+def _box_joint_diagnostics(family: Family, joints: list[JointOverBox]) -> list[Diagnostic]:
+    """G310 where a member checked is too fast, G369 where the speed over the box is not
+    proven within the limit."""
+    by_name = {j.name: j for j in family.robot.joints}
+    names = [p.name for p in family.params]
+
+    def at(point: tuple[Fraction, ...]) -> str:
+        return ", ".join(f"{n} = {fmt_value(x)}" for n, x in zip(names, point, strict=True))
+
+    ds = []
+    for jr in joints:
+        joint = by_name[jr.joint]
+        if joint.max_speed is not None:
+            limit = joint.max_speed * (1 + 1e-12)
+            if jr.fastest > limit:
+                ds.append(diag(codes.JOINT_TOO_FAST, f"family {family.name!r}, joint {jr.joint}: its speed reaches "
+                               f"{jr.fastest:.4g} rad/s at {at(jr.fastest_at)}; its max speed is "
+                               f"{joint.max_speed:.4g} rad/s", family.span,
+                               "lengthen the period where the parameters make it short, or narrow the ranges"))
+            elif jr.speed_bound is None or jr.speed_bound > limit:
+                why = ("cubic keyframes, several stance windows, or a corner of the box that is not a gait"
+                       if jr.speed_bound is None else f"the bound over the box is {jr.speed_bound:.4g} rad/s")
+                ds.append(diag(codes.FAMILY_JOINT_BOUND, f"family {family.name!r}, joint {jr.joint}: its speed over "
+                               f"the box is not proven within its max speed {joint.max_speed:.4g} rad/s ({why}; the "
+                               f"fastest member checked reaches {jr.fastest:.4g} rad/s at {at(jr.fastest_at)})",
+                               family.span, "narrow the ranges, or check the members you use one by one"
+                               if jr.speed_bound is not None else "use linear keyframes or buehler() so gaitc can "
+                               "bound the speed over the box, or check the members you use one by one"))
+    return ds
+
+
 def _analyse_box(family: Family) -> FamilyAnalysis:
     """A family of several parameters: valid when the member on every face is; else the
     first invalid member found, as a counterexample."""
@@ -703,6 +824,8 @@ def _analyse_box(family: Family) -> FamilyAnalysis:
         out.diagnostics.append(diag(codes.FAMILY_INVALID, family_summary_line(out).split(": ", 1)[1], family.span,
                                     "narrow the ranges to one of the valid boxes, or change the values so the rule "
                                     "holds for every member"))
+    out.box_joints = box_joints(family)
+    out.diagnostics.extend(_box_joint_diagnostics(family, out.box_joints))
     return out
 
 

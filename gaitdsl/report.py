@@ -234,7 +234,21 @@ def _box_json(a) -> dict:
         "valid_boxes": [[{"name": p.name, "min": _exact(lo), "max": _exact(hi)}
                          for p, (lo, hi) in zip(f.params, box, strict=True)] for box in f.boxes],
         "members_checked": len(f.probes),
+        "joints": [_box_joint_json(f, j) for j in a.box_joints],
     }
+
+
+def _box_joint_json(f, j) -> dict:
+    import math
+
+    def point(x):
+        return None if x is None else {p.name: _exact(v) for p, v in zip(f.params, x, strict=True)}
+
+    return {"joint": j.joint, "speed_bound_rad_s": _finite(j.speed_bound), "speed_proven": j.speed_bound is not None,
+            "speed_unbounded": j.speed_bound == math.inf, "fastest_member_rad_s": j.fastest,
+            "fastest_member_at": point(j.fastest_at),
+            "min_deg": None if j.lowest is None else math.degrees(j.lowest),
+            "max_deg": None if j.highest is None else math.degrees(j.highest), "angles_exact": j.angles_exact}
 
 
 def _box_text(f, box) -> str:
@@ -269,7 +283,8 @@ def _box_summary(a) -> str:
     f = a.family
     whole = _box_text(f, [(p.lo, p.hi) for p in f.params])
     if a.counterexample is None:
-        return f"{f.source}: family {f.name}: valid for every {whole}"
+        joints = [d.message.replace(f"family {f.name!r}, ", "") for d in a.diagnostics if d.severity == "error"]
+        return f"{f.source}: family {f.name}: valid for every {whole}" + "".join(f"; but {m}" for m in joints)
     point, why = a.counterexample
     at = ", ".join(f"{p.name} = {fmt_value(x)}" for p, x in zip(f.params, point, strict=True))
     boxes = "; ".join(_box_text(f, b) for b in f.boxes) or "none"

@@ -472,3 +472,85 @@ def test_cubic_keyframes_are_not_proven_and_say_so(tmp_path):
     crank = next(j for j in res.families["f"].joints if j.joint == "crank")
     assert crank.max_speed is None and crank.fastest > 0
     assert [d.code for d in res.diagnostics if d.code == "G369"] == ["G369"]
+
+
+# ------------------------------------------------------------------ joints over a box
+
+
+def _joint_box(tmp_path: Path, period: str, wing: str, duty: str = "0.6 - 0.05 k",
+               sweep: str = "40 deg + 20 deg k", crank: str = "") -> Path:
+    f = tmp_path / "jb.gait"
+    shape = crank or f"buehler(sweep {sweep}, center 0 deg)"
+    f.write_text(JOINTS + f"family f(k in [0, 1], q in [-1, 1]) on j {{\n period {period}\n offset 0 0.5\n"
+                 f" duty {duty}\n shape crank = {shape}\n"
+                 f" shape wing = keyframes linear {{ stance 0: 0 deg stance 1: 0 deg flight 0.5: {wing} }}\n}}\n",
+                 encoding="utf-8")
+    return f
+
+
+def _box_member_speeds(res, point: tuple[Fraction, ...]) -> dict[str, float]:
+    g, errors = res.families["f"].family.member("m", point)
+    assert g is not None, errors
+    a = gaitdsl.analysis.analyse(g)
+    f = float(g.frequency)
+    return {joint.name: max(a.curves[i][j].max_rate() * f for i in range(len(g.robot.legs)))
+            for j, joint in enumerate(g.robot.joints)}
+
+
+@pytest.mark.parametrize("period,duty,sweep", [
+    ("1 s + 0.2 s q", "0.6 - 0.05 k + 0.1 q", "40 deg + 20 deg k"),
+    ("0.8 s + 0.3 s k", "0.5 + 0.1 q", "30 deg + 10 deg k - 10 deg q"),
+])
+def test_joint_speed_over_a_box_is_a_bound_on_every_member(tmp_path, period, duty, sweep):
+    res = gaitdsl.check([_joint_box(tmp_path, period, "20 deg + 5 deg q", duty, sweep).as_posix()])
+    fa = res.families["f"]
+    crank = next(j for j in fa.box_joints if j.joint == "crank")
+    assert crank.speed_bound is not None and crank.fastest <= crank.speed_bound
+    rng = random.Random(11)
+    for _ in range(30):
+        pt = (Fraction(rng.randint(0, 60), 60), Fraction(rng.randint(-60, 60), 60))
+        assert _box_member_speeds(res, pt)["crank"] <= crank.speed_bound * (1 + 1e-9)
+    js = {j["joint"]: j for j in fa.report()["joints"]}
+    assert js["crank"]["speed_proven"] is True and js["wing"]["min_deg"] == pytest.approx(0)
+    assert js["wing"]["max_deg"] == pytest.approx(25) and js["wing"]["angles_exact"] is True
+
+
+def test_a_box_member_too_fast_is_an_error_at_the_member(tmp_path):
+    # at k = 0, q = -1 the recirculation (360 - 40) deg in 0.45 x 0.4 s is 31 rad/s (max 20)
+    res = gaitdsl.check([_joint_box(tmp_path, "0.6 s + 0.2 s q", "20 deg", "0.6 - 0.05 k + 0.05 q").as_posix()])
+    assert res.families["f"].stance_ok
+    d = [x for x in res.diagnostics if x.code == "G310"]
+    assert len(d) == 1 and "reaches 31.03 rad/s at k = 0, q = -1" in d[0].message
+    assert "G369" not in [x.code for x in res.diagnostics]
+
+
+def test_a_box_speed_not_proven_is_a_warning_with_its_bound(tmp_path):
+    # the bound takes the widest sweep (k = 1) with the shortest flight (q = 1) at the
+    # shortest period (k = 0): above every member and above the max speed, which no member reaches
+    res = gaitdsl.check([_joint_box(tmp_path, "1.2 s - 0.3 s k", "20 deg", "0.6 + 0.1 q",
+                                    "40 deg + 80 deg k").as_posix()])
+    fa = res.families["f"]
+    crank = next(j for j in fa.box_joints if j.joint == "crank")
+    assert crank.speed_bound is not None and crank.fastest <= 20 < crank.speed_bound
+    d = [x for x in res.diagnostics if x.code == "G369"]
+    assert len(d) == 1 and "the bound over the box is" in d[0].message and not res.errors
+
+
+def test_a_keyframe_leaving_a_limited_joint_ends_the_valid_set_exactly_where_it_meets_the_limit(tmp_path):
+    # 30 deg + 15 deg k meets the wing's 40 deg at k = 2/3, which no event makes a breakpoint
+    res = gaitdsl.check([_joint_family(tmp_path, "1 s", "30 deg + 15 deg k").as_posix()])
+    assert _valid_set(res) == [(Fraction(0), Fraction(2, 3), True, True)]
+    member = res.families["f"].family.member
+    assert member("m", (Fraction(2, 3),))[0] is not None
+    assert member("m", (Fraction(2, 3) + Fraction(1, 10**6),))[0] is None
+    res = gaitdsl.check([_joint_box(tmp_path, "1 s", "30 deg + 15 deg q").as_posix()])
+    rep = res.families["f"].report()
+    assert rep["valid_boxes"] == [[{"name": "k", "min": "0", "max": "1"}, {"name": "q", "min": "-1", "max": "2/3"}]]
+    assert "outside its range" in rep["counterexample"]["reason"]
+
+
+def test_cubic_keyframes_over_a_box_are_not_proven(tmp_path):
+    crank = "keyframes cubic { stance 0: -20 deg - 10 deg k stance 1: 20 deg + 10 deg q }"
+    res = gaitdsl.check([_joint_box(tmp_path, "1 s", "20 deg", crank=crank).as_posix()])
+    j = next(j for j in res.families["f"].box_joints if j.joint == "crank")
+    assert j.speed_bound is None and [x.code for x in res.diagnostics] == ["G369"]

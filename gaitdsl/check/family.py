@@ -95,6 +95,33 @@ def _linear(num: ast.Num, names: list[str]) -> Affine:
     return Affine(num.value, tuple(coefs))
 
 
+def _limit_atoms(d: ast.FamilyDecl, robot: Any, names: list[str]) -> list[Affine]:
+    """Each keyframe angle of a limited joint that depends on a parameter, less each of the
+    joint's limits (in the angle's own unit): where one is 0 the member's keyframe check
+    (G311) changes its verdict, so it is a breakpoint as an event's crossing is. A limit is
+    read back in the keyframe's unit to the nearest fraction of denominator at most 10⁶, so
+    `40 deg` against keyframes in deg is exactly 40 (against rad, within 10⁻¹² of it, the
+    tolerance a gait's own check allows)."""
+    from .units import ANGLE
+
+    limited = {j.name: j for j in robot.joints if j.kind == "limited" and j.lower is not None}
+    zero = (Fraction(0),) * len(names)
+    out: list[Affine] = []
+    for st in d.settings:
+        if st.key != "shape" or not isinstance(st.value, ast.Keyframes):
+            continue
+        joints = [limited[st.joint.text]] if st.joint is not None and st.joint.text in limited else \
+            list(limited.values()) if st.joint is None else []
+        for k in st.value.keys:
+            if k.angle.affine is None or k.unit is None or k.unit.name not in ANGLE:
+                continue
+            for j in joints:
+                for limit in (j.lower, j.upper):
+                    level = Fraction(limit / ANGLE[k.unit.name]).limit_denominator(10**6)
+                    out.append(_linear(k.angle, names) - Affine(level, zero))
+    return out
+
+
 def _leg_events(d: ast.FamilyDecl, ids: list[str], names: list[str]) -> tuple[tuple[Affine, ...], ...]:
     """Each leg's touchdown and liftoff phases as affine functions, read as `check.gait` reads
     offsets, duties and windows (a leg the block leaves unset has none: its member fails)."""
@@ -206,7 +233,7 @@ def family(ctx: Context, d: ast.FamilyDecl) -> Family | None:
     if params is None or robot is None or len(col.errors) > n0:
         return None
     events = _leg_events(d, robot.leg_ids, names)
-    atoms = [_linear(n, names) for n in affine_nums(d.settings)]
+    atoms = [_linear(n, names) for n in affine_nums(d.settings)] + _limit_atoms(d, robot, names)
     if len(params) == 1:
         bps = breakpoints(events, atoms, params[0])
         if bps is None:
