@@ -6,6 +6,7 @@ and checked by gaitc as any gait is."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import random
@@ -271,11 +272,96 @@ def test_two_parameters_the_whole_box_exactly(tmp_path, params, valid):
     assert bool(res.errors) is not valid
 
 
-def test_three_parameters_are_not_decided_and_say_so(tmp_path):
-    res = gaitdsl.check([_write(tmp_path, TWO, "gait m = f(k = 0, q = 0, z = 0)\n",
-                                "k in [0, 1], q in [0, 1], z in [0, 1]").as_posix()])
-    assert [d.code for d in res.diagnostics] == ["G368"]
-    assert not res.families["f"].ok and res.gaits["m"].stance.valid
+# ------------------------------------------------------------------ three and more parameters
+
+THREE = ("period 1 s\noffset 0 (0.5 + 0.2 q) 0 (0.5 + 0.2 q)\nduty 0.6 - 0.2 k - 0.2 z\n"
+         "shape hip = buehler(sweep 40 deg, center 0 deg)")
+
+
+def _three_valid(pt: dict[str, Fraction]) -> bool:
+    """THREE's member is valid exactly here: the second pair lands before the first lifts
+    (0.5 + 0.2 q <= duty) and lifts after the first lands again (0.5 + 0.2 q + duty >= 1)."""
+    return pt["k"] + pt["q"] + pt["z"] <= Fraction(1, 2) and pt["k"] - pt["q"] + pt["z"] <= Fraction(1, 2)
+
+
+def _member3(tmp_path: Path, body: str, point: dict[str, Fraction], params: str) -> bool:
+    args = ", ".join(f"{n} = {v.numerator}/{v.denominator}" for n, v in point.items())
+    res = gaitdsl.check([_write(tmp_path, body, f"gait m = f({args})\n", params).as_posix()])
+    m = res.gaits.get("m")
+    return m is not None and m.stance.valid
+
+
+@pytest.mark.parametrize("params,valid", [("k in [0, 1/6], q in [0, 1/6], z in [0, 1/6]", True),
+                                          ("k in [0, 1/6], q in [0, 1/6], z in [0, 0.167]", False),
+                                          ("k in [0, 1/8], q in [0, 1/8], z in [0, 1/4]", True),
+                                          ("k in [0, 1/8], q in [-1/8, 1/8], z in [1/4, 0.2501]", False)])
+def test_three_parameters_the_whole_box_exactly(tmp_path, params, valid):
+    # the invalid boxes leave the valid set only near one corner
+    res = gaitdsl.check([_write(tmp_path, THREE, "", params).as_posix()])
+    rep = res.families["f"].report()
+    assert rep["decided"] is True and rep["valid"] is valid
+    assert [d.code for d in res.errors] == ([] if valid else ["G366"])
+    if not valid:
+        pt = {n: Fraction(v) for n, v in rep["counterexample"]["point"].items()}
+        assert not _three_valid(pt) and not _member3(tmp_path, THREE, pt, params)
+
+
+def test_three_parameters_counterexample_and_valid_boxes_are_members_own_verdicts(tmp_path):
+    params = "k in [0, 1], q in [0, 1], z in [0, 1]"
+    res = gaitdsl.check([_write(tmp_path, THREE, "", params).as_posix()])
+    rep = res.families["f"].report()
+    assert rep["valid"] is False and rep["valid_boxes"]
+    rng = random.Random(5)
+    for box in rep["valid_boxes"]:
+        bounds = {b["name"]: (Fraction(b["min"]), Fraction(b["max"])) for b in box}
+        assert all(_three_valid(dict(zip(bounds, c, strict=True)))  # every corner is a valid member
+                   for c in itertools.product(*bounds.values()))
+        for _ in range(4):
+            pt = {n: lo + (hi - lo) * Fraction(rng.randint(0, 50), 50) for n, (lo, hi) in bounds.items()}
+            assert _member3(tmp_path, THREE, pt, params)
+    text = res.families["f"].summary_lines()[0]
+    assert "not valid for every k in [0, 1], q in [0, 1], z in [0, 1]; at " in text and "valid boxes: " in text
+
+
+def test_four_parameters_are_decided(tmp_path):
+    body = THREE.replace("- 0.2 z", "- 0.1 z - 0.1 w")  # valid exactly where k + q + (z + w) / 2 <= 1/2
+    ok = "k in [0, 1/8], q in [0, 1/8], z in [0, 1/4], w in [0, 1/4]"
+    assert gaitdsl.check([_write(tmp_path, body, "", ok).as_posix()]).families["f"].ok
+    bad = "k in [0, 1/8], q in [0, 1/8], z in [0, 1/4], w in [0, 0.2501]"
+    rep = gaitdsl.check([_write(tmp_path, body, "", bad).as_posix()]).families["f"].report()
+    pt = {n: Fraction(v) for n, v in rep["counterexample"]["point"].items()}
+    assert pt["k"] + pt["q"] + (pt["z"] + pt["w"]) / 2 > Fraction(1, 2)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_three_parameter_families_agree_with_their_members(tmp_path, seed):
+    """Random affine offsets and duties in three parameters: a box called valid has only valid
+    members at random points (corners included), and a counterexample is an invalid member."""
+    rng = random.Random(seed)
+    sc = 0.6 if seed % 2 else 1.0  # narrower on odd seeds, so that some families are valid
+
+    def aff(c: float, spread: float) -> str:
+        terms = [f"{c:g}"] + [f"{rng.choice('+-')} {rng.randint(0, 10) * spread / 10:g} {n}" for n in "kqz"]
+        return "(" + " ".join(terms) + ")"
+
+    body = (f"period 1 s\noffset 0 {aff(0.5, 0.1 * sc)} {aff(0.25, 0.05 * sc)} {aff(0.75, 0.05 * sc)}\n"
+            f"duty {aff(0.62, 0.08 * sc)} {aff(0.62, 0.08 * sc)} {aff(0.6, 0.08 * sc)} {aff(0.6, 0.08 * sc)}\n"
+            "shape hip = buehler(sweep 40 deg, center 0 deg)")
+    params = "k in [0, 1], q in [-1, 0], z in [0, 1/2]"
+    res = gaitdsl.check([_write(tmp_path, body, "", params).as_posix()])
+    rep = res.families["f"].report()
+    if rep["valid"]:
+        grid = [[Fraction(0), Fraction(1)], [Fraction(-1), Fraction(0)], [Fraction(0), Fraction(1, 2)]]
+        for _ in range(8):
+            pt = dict(zip("kqz", (rng.choice(g) if rng.random() < 0.5 else g[0] + (g[1] - g[0]) *
+                                  Fraction(rng.randint(0, 97), 97) for g in grid), strict=True))
+            assert _member3(tmp_path, body, pt, params)
+    else:
+        pt = {n: Fraction(v) for n, v in rep["counterexample"]["point"].items()}
+        assert not _member3(tmp_path, body, pt, params)
+        for box in rep["valid_boxes"]:
+            corner = {b["name"]: Fraction(b["max"]) for b in box}
+            assert _member3(tmp_path, body, corner, params)
 
 
 # ------------------------------------------------------------------ joints over the range
@@ -429,3 +515,85 @@ def test_the_issues_own_example_checks_as_written(tmp_path):
     assert not hand.errors, hand.errors
     a, b = res.gaits["climb_left"].table(500), hand.gaits["climb_left"].table(500)
     assert (a.position == b.position).all() and (a.contact == b.contact).all()
+
+
+# ------------------------------------------------------------------ joints over a box
+
+
+def _joint_box(tmp_path: Path, period: str, wing: str, duty: str = "0.6 - 0.05 k",
+               sweep: str = "40 deg + 20 deg k", crank: str = "") -> Path:
+    f = tmp_path / "jb.gait"
+    shape = crank or f"buehler(sweep {sweep}, center 0 deg)"
+    f.write_text(JOINTS + f"family f(k in [0, 1], q in [-1, 1]) on j {{\n period {period}\n offset 0 0.5\n"
+                 f" duty {duty}\n shape crank = {shape}\n"
+                 f" shape wing = keyframes linear {{ stance 0: 0 deg stance 1: 0 deg flight 0.5: {wing} }}\n}}\n",
+                 encoding="utf-8")
+    return f
+
+
+def _box_member_speeds(res, point: tuple[Fraction, ...]) -> dict[str, float]:
+    g, errors = res.families["f"].family.member("m", point)
+    assert g is not None, errors
+    a = gaitdsl.analysis.analyse(g)
+    f = float(g.frequency)
+    return {joint.name: max(a.curves[i][j].max_rate() * f for i in range(len(g.robot.legs)))
+            for j, joint in enumerate(g.robot.joints)}
+
+
+@pytest.mark.parametrize("period,duty,sweep", [
+    ("1 s + 0.2 s q", "0.6 - 0.05 k + 0.1 q", "40 deg + 20 deg k"),
+    ("0.8 s + 0.3 s k", "0.5 + 0.1 q", "30 deg + 10 deg k - 10 deg q"),
+])
+def test_joint_speed_over_a_box_is_a_bound_on_every_member(tmp_path, period, duty, sweep):
+    res = gaitdsl.check([_joint_box(tmp_path, period, "20 deg + 5 deg q", duty, sweep).as_posix()])
+    fa = res.families["f"]
+    crank = next(j for j in fa.box_joints if j.joint == "crank")
+    assert crank.speed_bound is not None and crank.fastest <= crank.speed_bound
+    rng = random.Random(11)
+    for _ in range(30):
+        pt = (Fraction(rng.randint(0, 60), 60), Fraction(rng.randint(-60, 60), 60))
+        assert _box_member_speeds(res, pt)["crank"] <= crank.speed_bound * (1 + 1e-9)
+    js = {j["joint"]: j for j in fa.report()["joints"]}
+    assert js["crank"]["speed_proven"] is True and js["wing"]["min_deg"] == pytest.approx(0)
+    assert js["wing"]["max_deg"] == pytest.approx(25) and js["wing"]["angles_exact"] is True
+
+
+def test_a_box_member_too_fast_is_an_error_at_the_member(tmp_path):
+    # at k = 0, q = -1 the recirculation (360 - 40) deg in 0.45 x 0.4 s is 31 rad/s (max 20)
+    res = gaitdsl.check([_joint_box(tmp_path, "0.6 s + 0.2 s q", "20 deg", "0.6 - 0.05 k + 0.05 q").as_posix()])
+    assert res.families["f"].stance_ok
+    d = [x for x in res.diagnostics if x.code == "G310"]
+    assert len(d) == 1 and "reaches 31.03 rad/s at k = 0, q = -1" in d[0].message
+    assert "G369" not in [x.code for x in res.diagnostics]
+
+
+def test_a_box_speed_not_proven_is_a_warning_with_its_bound(tmp_path):
+    # the bound takes the widest sweep (k = 1) with the shortest flight (q = 1) at the
+    # shortest period (k = 0): above every member and above the max speed, which no member reaches
+    res = gaitdsl.check([_joint_box(tmp_path, "1.2 s - 0.3 s k", "20 deg", "0.6 + 0.1 q",
+                                    "40 deg + 80 deg k").as_posix()])
+    fa = res.families["f"]
+    crank = next(j for j in fa.box_joints if j.joint == "crank")
+    assert crank.speed_bound is not None and crank.fastest <= 20 < crank.speed_bound
+    d = [x for x in res.diagnostics if x.code == "G369"]
+    assert len(d) == 1 and "the bound over the box is" in d[0].message and not res.errors
+
+
+def test_a_keyframe_leaving_a_limited_joint_ends_the_valid_set_exactly_where_it_meets_the_limit(tmp_path):
+    # 30 deg + 15 deg k meets the wing's 40 deg at k = 2/3, which no event makes a breakpoint
+    res = gaitdsl.check([_joint_family(tmp_path, "1 s", "30 deg + 15 deg k").as_posix()])
+    assert _valid_set(res) == [(Fraction(0), Fraction(2, 3), True, True)]
+    member = res.families["f"].family.member
+    assert member("m", (Fraction(2, 3),))[0] is not None
+    assert member("m", (Fraction(2, 3) + Fraction(1, 10**6),))[0] is None
+    res = gaitdsl.check([_joint_box(tmp_path, "1 s", "30 deg + 15 deg q").as_posix()])
+    rep = res.families["f"].report()
+    assert rep["valid_boxes"] == [[{"name": "k", "min": "0", "max": "1"}, {"name": "q", "min": "-1", "max": "2/3"}]]
+    assert "outside its range" in rep["counterexample"]["reason"]
+
+
+def test_cubic_keyframes_over_a_box_are_not_proven(tmp_path):
+    crank = "keyframes cubic { stance 0: -20 deg - 10 deg k stance 1: 20 deg + 10 deg q }"
+    res = gaitdsl.check([_joint_box(tmp_path, "1 s", "20 deg", crank=crank).as_posix()])
+    j = next(j for j in res.families["f"].box_joints if j.joint == "crank")
+    assert j.speed_bound is None and [x.code for x in res.diagnostics] == ["G369"]
