@@ -5,6 +5,7 @@ checking that as a gait block (docs/families.md)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -438,4 +439,6 @@ def member(ctx: Context, d: ast.MemberDecl) -> Gait | None:
     if not ok:
         return None
     g = gait(ctx, _as_gait(fd, d.name, env, d.span), ctx.out.origin[fd.name.text])
-    return g
+    # names are read in the family's file, but the gait is declared here: its source is this
+    # file (what reports print, and what `gaitc transition` imports a member from)
+    return None if g is None else dataclasses.replace(g, source=ctx.display(key))
