@@ -698,12 +698,15 @@ class JointOverBox:
     box, where every leg plays a buehler clock or linear keyframes with one stance window:
     each curve segment moves at |N| / (W · T), N its angle change, W its width in phase and
     T the period, each affine in the parameters, so |N| is at most its largest value at a
-    corner of the box and W · T at least the product of their least values at the corners
-    (both positive there, so positive over the box), raised by 10⁻¹² relative so that float
-    rounding does not put a member above it. It is not the supremum: the corner
-    that maximises N need not minimise W or T. None where it is not proven (cubic
-    keyframes, several windows, a corner member that is not a gait, or values that are not
-    affine). `fastest` is the fastest member checked (a lower bound). The angle range is
+    corner of the box (|affine| is convex) and W · T at least its least value at a corner
+    (both positive at the corners, so over the box; along any line their product is concave
+    or monotone; with affine keyframe positions W is itself a product of positive affine
+    factors, and a product's logarithm is concave along a line, so its least value is still
+    at a corner), raised by 10⁻¹² relative so that float rounding does not put a member above
+    it. It is not the supremum: the corner that maximises |N| need not minimise W · T. None
+    where it is not proven (cubic keyframes, several windows, a corner member that is not a
+    gait, or a period that is not affine, as an affine `frequency` makes it). `fastest` is
+    the fastest member checked (a lower bound). The angle range is
     over the keyframes at the box's corners, where an affine angle has its extremes: exact
     for linear keyframes, keyframes only for cubic (`angles_exact` False). A keyframe outside
     a limited joint's range is not reported here: the member there is not a gait, so the
@@ -738,6 +741,11 @@ def box_joints(family: Family) -> list[JointOverBox]:
     corners = [by_point.get(c) for c in itertools.product(*((p.lo, p.hi) for p in params))]
     whole = all(g is not None for g in corners) and not any(g.windowed for g in corners if g is not None)
     gs = [g for g in corners if g is not None]
+    affine_period = False
+    if whole:  # an affine function's value at the centre is the mean of its corners' values
+        centre = tuple((p.lo + p.hi) / 2 for p in params)
+        mid = by_point.get(centre) or (family.member("centre", centre)[0] if family.member else None)
+        affine_period = mid is not None and mid.period * len(gs) == sum((g.period for g in gs), Fraction(0))
     legs = range(len(robot.legs))
     out = []
     for j, joint in enumerate(robot.joints):
@@ -753,9 +761,8 @@ def box_joints(family: Family) -> list[JointOverBox]:
                 if rate > fastest:
                     fastest, fastest_at = rate, probe.point
         bound: float | None = None
-        if whole and all(g.shapes[i][j].kind != "cubic" for g in gs for i in legs):
+        if whole and affine_period and all(g.shapes[i][j].kind != "cubic" for g in gs for i in legs):
             bound = 0.0
-            t_min = min(float(g.period) for g in gs)
             for i in legs:
                 segs = [_segments(g, i, j) for g in gs]
                 if any(sg is None for sg in segs) or len({len(sg[0]) for sg in segs if sg is not None}) != 1:
@@ -763,10 +770,15 @@ def box_joints(family: Family) -> list[JointOverBox]:
                     break
                 for k in range(len(segs[0][0])):  # type: ignore[index]
                     n_max = max(abs(sg[0][k]) for sg in segs if sg is not None)
-                    w_min = min(sg[1][k] for sg in segs if sg is not None)
+                    # W·T, a product of two affine functions positive at the corners, is
+                    # positive over the box with its least value at a corner: along any line
+                    # it is concave (the factors move apart) or monotone where both are positive
+                    wt = [sg[1][k] for sg in segs if sg is not None]
+                    pos = min(wt) > 0 and min(float(g.period) for g in gs) > 0
+                    wt_min = min(w * float(g.period) for w, g in zip(wt, gs, strict=True))
                     if n_max == 0:
                         continue
-                    top = math.inf if w_min <= 0 or t_min <= 0 else n_max / (w_min * t_min) * (1 + 1e-12)
+                    top = n_max / wt_min * (1 + 1e-12) if pos else math.inf
                     bound = max(bound, top)
         lowest = highest = None
         exact = all(g.shapes[i][j].kind != "cubic" for g in gs for i in legs)

@@ -597,3 +597,24 @@ def test_cubic_keyframes_over_a_box_are_not_proven(tmp_path):
     res = gaitdsl.check([_joint_box(tmp_path, "1 s", "20 deg", crank=crank).as_posix()])
     j = next(j for j in res.families["f"].box_joints if j.joint == "crank")
     assert j.speed_bound is None and [x.code for x in res.diagnostics] == ["G369"]
+
+
+def test_a_box_bound_is_tight_where_one_corner_has_the_largest_arc_and_the_least_width_times_period():
+    # pentapod_climb: the shortest arc's recirculation, at turn = 1, is slowest-wide at hold = 1,
+    # where the flight is narrowest (0.08) but the period longest (3.6 s): W*T is least there
+    res = gaitdsl.check([(Path(__file__).resolve().parent.parent / "gaits" / "rise" / "pentapod_family.gait")
+                         .as_posix()])
+    crank = next(j for j in res.families["pentapod_climb"].box_joints if j.joint == "crank")
+    assert crank.speed_bound == pytest.approx(crank.fastest, rel=1e-9)
+    assert crank.fastest_at == (Fraction(1), Fraction(1))
+    assert "G369" not in [d.code for d in res.diagnostics]
+
+
+def test_an_affine_frequency_over_a_box_leaves_the_speed_not_proven(tmp_path):
+    res = gaitdsl.check([_joint_box(tmp_path, "1 s", "20 deg").as_posix()])
+    assert next(j for j in res.families["f"].box_joints if j.joint == "crank").speed_bound is not None
+    f = tmp_path / "jb.gait"
+    f.write_text(f.read_text(encoding="utf-8").replace(" period 1 s", " frequency 0.5 Hz + 0.25 Hz q"), encoding="utf-8")
+    res = gaitdsl.check([f.as_posix()])
+    assert next(j for j in res.families["f"].box_joints if j.joint == "crank").speed_bound is None
+    assert "G369" in [d.code for d in res.diagnostics]
