@@ -394,7 +394,7 @@ def _runs(pieces: list[Piece], key, keep) -> list[Range]:
 
 
 def _piece(probe: Probe, lo: Fraction, hi: Fraction, closed: bool) -> Piece:
-    x = probe.point[0]  # (two parameters: the first; the caller keeps the point)
+    x = probe.point[0]  # (several parameters: the first; the caller keeps the point)
     g = probe.gait
     if g is None:
         return Piece(lo, hi, closed, closed, False, None, probe.problem, x)

@@ -277,7 +277,7 @@ class Family:
     breakpoints: tuple[Fraction, ...]
     probes: tuple[Probe, ...]
     rule: Rule
-    # two parameters: valid boxes ((lo, hi) per parameter), when the whole box is not valid
+    # several parameters: valid boxes ((lo, hi) per parameter), when the whole box is not valid
     boxes: tuple[tuple[tuple[Fraction, Fraction], ...], ...] = ()
     # the member at a point, named NAME, as `gait NAME = F(…)` gives it: (gait, errors)
     member: Callable[[str, tuple[Fraction, ...]], tuple[Gait | None, list[Diagnostic]]] | None = field(

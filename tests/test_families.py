@@ -614,7 +614,8 @@ def test_an_affine_frequency_over_a_box_leaves_the_speed_not_proven(tmp_path):
     res = gaitdsl.check([_joint_box(tmp_path, "1 s", "20 deg").as_posix()])
     assert next(j for j in res.families["f"].box_joints if j.joint == "crank").speed_bound is not None
     f = tmp_path / "jb.gait"
-    f.write_text(f.read_text(encoding="utf-8").replace(" period 1 s", " frequency 0.5 Hz + 0.25 Hz q"), encoding="utf-8")
+    text = f.read_text(encoding="utf-8").replace(" period 1 s", " frequency 0.5 Hz + 0.25 Hz q")
+    f.write_text(text, encoding="utf-8")
     res = gaitdsl.check([f.as_posix()])
     assert next(j for j in res.families["f"].box_joints if j.joint == "crank").speed_bound is None
     assert "G369" in [d.code for d in res.diagnostics]

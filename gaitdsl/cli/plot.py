@@ -153,7 +153,8 @@ def _plot_family(res, path: str, name: str | None, out: Path | None, fmt: str, s
     n = len(fa.family.params)
     if n > 2:
         raise UsageError(f"family {fa.name!r} has {n} parameters: gaitc plot draws the valid set of a family of one "
-                         "or two parameters (nothing written)")
+                         "or two parameters (nothing written); `gaitc check validity` decides it, and a family "
+                         "with all but two of them fixed draws as a map")
     target = Path(out) if out is not None else Path(f"{fa.name}.png")
     write_all([(target, render_family(fa, fmt, samples))])
     _echo(f"wrote {target}")
