@@ -254,6 +254,55 @@ SIM_GEOMETRY_INCONSISTENT = ErrorCode(
     'sim { shank length 0.03 m  foot radius 0.05 m }',
     "Make the foot's radius smaller than half the shank's length.")
 
+# ---- G36x: gait families (docs/families.md)
+
+NOT_AFFINE = ErrorCode(
+    'G360', 'a family value is not affine in its parameters', 'error',
+    'duty 0.5 + 0.1 turn turn',
+    'Write each value as `a + b p + c q`: terms that are numbers, parameters, or a number times one parameter, '
+    'joined by + and -.')
+AFFINE_IN_LIST = ErrorCode(
+    'G361', 'an affine value in a value list without parentheses', 'error',
+    'offset 0 0.5 + 0.1 k 0',
+    'In a value list, write each affine item in parentheses: `offset 0 (0.5 + 0.1 k) 0`.')
+AFFINE_UNITS = ErrorCode(
+    'G362', 'the terms of an affine value have different units', 'error',
+    'sweep 40 deg + 10 rad turn',
+    'Write one unit after every term (`40 deg + 10 deg turn`) or once at the end (`40 + 10 turn deg`).')
+UNKNOWN_PARAMETER = ErrorCode(
+    'G363', 'unknown family parameter', 'error',
+    'family f(turn in [-1, 1]) on r { duty 0.5 + 0.1 trun }',
+    "Use a parameter declared in the family's head, or declare it there: `family f(turn in [-1, 1], k in [0, 1])`.")
+BAD_PARAMETER = ErrorCode(
+    'G364', "a family's parameter is declared wrongly", 'error',
+    'family f(turn in [1, -1]) on r { … }',
+    'Give each parameter once, with a range `[lo, hi]` where lo ≤ hi.')
+BAD_MEMBER = ErrorCode(
+    'G365', "a member's parameter values do not fit its family", 'error',
+    'gait left = climb(turn = -2)   # turn in [-1, 1]',
+    "Give every parameter of the family exactly once, with a value inside its range.")
+FAMILY_INVALID = ErrorCode(
+    'G366', 'a family is invalid over part of its parameter range', 'error',
+    'family f(k in [0, 1]) on r { … }   # stance drops to 2 for k > 0.8',
+    "Narrow the parameter's range to the valid set the message gives, or change the values so the rule holds "
+    "for every member.")
+UNKNOWN_FAMILY = ErrorCode(
+    'G367', 'unknown family', 'error',
+    'gait left = clim(turn = -1)',
+    'Name a family declared in this file or in one it imports.')
+FAMILY_TOO_BIG = ErrorCode(
+    'G368', "a family's parameter range has too many cells to decide its validity", 'error',
+    'family f(k in [0, 1]) on r { offset 0 (0.5 + 20000 k) … }',
+    "Narrow the parameters' ranges, or fix some of the parameters: gaitc checks one member per cell of the "
+    "range where the events keep their order, and stops past 10,000 breakpoints (one parameter) or 20,000 "
+    "members (several).")
+FAMILY_JOINT_BOUND = ErrorCode(
+    'G369', "a joint's speed over a family's range is not proven within its max speed", 'warning',
+    'family f(k in [0, 1]) on r { … shape crank = keyframes cubic { … stance 1: 40 deg + 20 deg k … } }',
+    "gaitc finds the exact top speed over the range for buehler() clocks and linear keyframes on legs with one "
+    "stance window; with cubic keyframes or several windows it checks only the members at the breakpoints. Use "
+    "linear keyframes or buehler(), or check the members you use one by one.")
+
 # ---- G4xx: transitions
 
 NOT_A_LIFTOFF = ErrorCode(

@@ -172,3 +172,128 @@ def gait_summary_line(a: GaitAnalysis) -> str:
         verdict = "joint errors"
     return (f"{a.gait.source}: gait {a.gait.name}: {verdict}, {s.class_name} "
             f"(stance {stance_range(s)}, rule: {s.rule})")
+
+
+def _exact(x: Fraction) -> str:
+    """An exact rational as a string: `-1/4`, `1`."""
+    return str(x)
+
+
+def _range_json(r) -> dict:
+    out = {"min": _exact(r.lo), "max": _exact(r.hi), "min_included": r.lo_included, "max_included": r.hi_included}
+    return out
+
+
+def family_report(a) -> dict:
+    """The report of a family (`kind: "family"`): its parameters and exact valid set."""
+    f = a.family
+    return {
+        "gaitc": SCHEMA_VERSION,
+        "kind": "family",
+        "name": f.name,
+        "robot": f.robot.name,
+        "source": f.source,
+        "parameters": [{"name": p.name, "min": _exact(p.lo), "max": _exact(p.hi)} for p in f.params],
+        "valid": a.ok,
+        "decided": a.decided,
+        **(_one_parameter(a) if len(f.params) == 1 else _box_json(a)),
+    }
+
+
+def _finite(x: float | None) -> float | None:
+    return None if x is None or x in (float("inf"), float("-inf")) else x
+
+
+def _joint_json(j) -> dict:
+    import math
+
+    return {"joint": j.joint, "max_speed_rad_s": _finite(j.max_speed), "speed_proven": j.max_speed is not None,
+            "speed_unbounded": j.max_speed == math.inf, "max_speed_at": j.max_speed_at,
+            "fastest_member_rad_s": j.fastest, "fastest_member_at": j.fastest_at,
+            "min_deg": None if j.lowest is None else math.degrees(j.lowest),
+            "max_deg": None if j.highest is None else math.degrees(j.highest), "angles_exact": j.angles_exact,
+            "outside_range": [{"min": a, "max": b} for a, b in j.outside]}
+
+
+def _one_parameter(a) -> dict:
+    return {
+        "joints": [_joint_json(j) for j in a.joints],
+        "valid_set": [_range_json(r) for r in a.valid_set],
+        "class_by_interval": [{**_range_json(r), "class": r.class_name, "valid": r.valid}
+                              for r in a.class_by_interval],
+        "breakpoints": [_exact(b) for b in a.family.breakpoints],
+    }
+
+
+def _box_json(a) -> dict:
+    f = a.family
+    ce = a.counterexample
+    return {
+        "counterexample": None if ce is None else {
+            "point": {p.name: _exact(x) for p, x in zip(f.params, ce[0], strict=True)}, "reason": ce[1]},
+        "valid_boxes": [[{"name": p.name, "min": _exact(lo), "max": _exact(hi)}
+                         for p, (lo, hi) in zip(f.params, box, strict=True)] for box in f.boxes],
+        "members_checked": len(f.probes),
+        "joints": [_box_joint_json(f, j) for j in a.box_joints],
+    }
+
+
+def _box_joint_json(f, j) -> dict:
+    import math
+
+    def point(x):
+        return None if x is None else {p.name: _exact(v) for p, v in zip(f.params, x, strict=True)}
+
+    return {"joint": j.joint, "speed_bound_rad_s": _finite(j.speed_bound), "speed_proven": j.speed_bound is not None,
+            "speed_unbounded": j.speed_bound == math.inf, "fastest_member_rad_s": j.fastest,
+            "fastest_member_at": point(j.fastest_at),
+            "min_deg": None if j.lowest is None else math.degrees(j.lowest),
+            "max_deg": None if j.highest is None else math.degrees(j.highest), "angles_exact": j.angles_exact}
+
+
+def _box_text(f, box) -> str:
+    from .analysis import fmt_value
+
+    return ", ".join(f"{p.name} in [{fmt_value(lo)}, {fmt_value(hi)}]" for p, (lo, hi) in zip(f.params, box,
+                                                                                           strict=True))
+
+
+def family_summary_line(a) -> str:
+    """`family climb: valid for turn in [-1, 0.4]; at turn = 0.7 stance 0 < 3 on [0.47, 0.5)`."""
+    from .analysis import fmt_value
+
+    f = a.family
+    if len(f.params) != 1:
+        return _box_summary(a)
+    p = f.params[0]
+    vs = a.valid_set
+    if a.stance_ok:
+        line = f"{f.source}: family {f.name}: valid for every {p.name} in [{fmt_value(p.lo)}, {fmt_value(p.hi)}]"
+        joints = [d.message.replace(f"family {f.name!r}, ", "") for d in a.diagnostics if d.severity == "error"]
+        return line + "".join(f"; but {m}" for m in joints)
+    where = " ∪ ".join(r.text() for r in vs)
+    head = f"family {f.name}: valid for {p.name} in {where}" if vs else f"family {f.name}: valid for no {p.name}"
+    bad = _first_failure(a)
+    return f"{f.source}: {head}; at {p.name} = {fmt_value(bad.point)} {bad.why}"
+
+
+def _box_summary(a) -> str:
+    from .analysis import fmt_value
+
+    f = a.family
+    whole = _box_text(f, [(p.lo, p.hi) for p in f.params])
+    if a.counterexample is None:
+        joints = [d.message.replace(f"family {f.name!r}, ", "") for d in a.diagnostics if d.severity == "error"]
+        return f"{f.source}: family {f.name}: valid for every {whole}" + "".join(f"; but {m}" for m in joints)
+    point, why = a.counterexample
+    at = ", ".join(f"{p.name} = {fmt_value(x)}" for p, x in zip(f.params, point, strict=True))
+    boxes = "; ".join(_box_text(f, b) for b in f.boxes) or "none"
+    return f"{f.source}: family {f.name}: not valid for every {whole}; at {at} {why}; valid boxes: {boxes}"
+
+
+def _first_failure(a):
+    """The invalid piece to show: a cell (not a lone breakpoint) next to the valid set if
+    there is one, else the first invalid piece."""
+    bad = [p for p in a.pieces if not p.valid]
+    cells = [p for p in bad if p.lo != p.hi]
+    return (cells or bad)[0]
