@@ -23,6 +23,7 @@ __all__ = [
     "CompiledTransition",
     "Diagnostic",
     "Document",
+    "FamilyReport",
     "GaitReport",
     "GaitTable",
     "Joint",
@@ -234,14 +235,112 @@ class TransitionReport(_ReportHead):
     diagnostics: list[Diagnostic] = Field(description="Diagnostics about this transition (e.g. G407).")
 
 
-Report = Annotated[GaitReport | TransitionReport, Field(discriminator="kind")]
+Exact = Annotated[str, Field(description="An exact rational as text: an integer, a finite decimal, or `p/q`.")]
+
+
+class Parameter(_Model):
+    """A family parameter's closed range, or one side of a valid box."""
+
+    name: str = Field(description="The parameter's name.")
+    min: Exact = Field(description="Its least value.")
+    max: Exact = Field(description="Its greatest value.")
+
+
+class ValueRange(_Model):
+    """An interval of a one-parameter family's range; each end included or not, exactly."""
+
+    min: Exact = Field(description="Its lower end.")
+    max: Exact = Field(description="Its upper end.")
+    min_included: bool = Field(description="Whether the lower end belongs to it.")
+    max_included: bool = Field(description="Whether the upper end belongs to it.")
+
+
+class ClassRange(ValueRange):
+    """A maximal run of one verdict and one stance class."""
+
+    class_: str | None = Field(alias="class", description="The members' stance class; null where no member "
+                                                          "is a gait.")
+    valid: bool = Field(description="Whether the members on it satisfy the rule.")
+
+
+class FloatRange(_Model):
+    min: float = Field(description="Lower end.")
+    max: float = Field(description="Upper end.")
+
+
+class JointOverRange(_Model):
+    """A joint over a one-parameter family's whole range (docs/families.md, "Joints over the range")."""
+
+    joint: str = Field(description="The joint's name.")
+    max_speed_rad_s: float | None = Field(description="The supremum of its speed over the range, rad/s; null "
+                                                      "where not proven or unbounded.")
+    speed_proven: bool = Field(description="Whether `max_speed_rad_s` was found (buehler or linear keyframes, "
+                                           "one stance window).")
+    speed_unbounded: bool = Field(description="A segment's duration reaches 0 in the range.")
+    max_speed_at: float | None = Field(description="The parameter value where the supremum is reached or "
+                                                   "approached.")
+    fastest_member_rad_s: float = Field(description="The fastest member checked (a lower bound), rad/s.")
+    fastest_member_at: float = Field(description="Where that member is.")
+    min_deg: float | None = Field(description="A limited joint's least keyframe angle over the range, degrees.")
+    max_deg: float | None = Field(description="Its greatest, degrees.")
+    angles_exact: bool = Field(description="The angles are the joint's whole motion (linear keyframes), not "
+                                           "the keyframes only (cubic).")
+    outside_range: list[FloatRange] = Field(description="Parameter ranges where a keyframe is outside the "
+                                                        "joint's limits.")
+
+
+class JointOverBox(_Model):
+    """A joint over a family's box of several parameters (docs/families.md, "Joints over a box")."""
+
+    joint: str = Field(description="The joint's name.")
+    speed_bound_rad_s: float | None = Field(description="A guaranteed upper bound of its speed over the box, "
+                                                        "rad/s; null where not proven or unbounded.")
+    speed_proven: bool = Field(description="Whether the bound was found.")
+    speed_unbounded: bool = Field(description="The bound is infinite (a segment's width or the period reaches 0).")
+    fastest_member_rad_s: float = Field(description="The fastest member checked (a lower bound), rad/s.")
+    fastest_member_at: dict[str, Exact] = Field(description="Where that member is: {parameter: value}.")
+    min_deg: float | None = Field(description="A limited joint's least keyframe angle at the box's corners, "
+                                               "degrees.")
+    max_deg: float | None = Field(description="Its greatest, degrees.")
+    angles_exact: bool = Field(description="Linear keyframes: the angles are the joint's whole motion.")
+
+
+class Counterexample(_Model):
+    point: dict[str, Exact] = Field(description="An invalid member: {parameter: value}.")
+    reason: str = Field(description="Where its rule fails, as the text output says it.")
+
+
+class FamilyReport(_ReportHead):
+    """The report of a family (docs/families.md, "JSON"): one parameter has `valid_set`,
+    `class_by_interval` and `breakpoints`; several have `counterexample`, `valid_boxes` and
+    `members_checked`."""
+
+    kind: Literal["family"] = Field(description="`family`.")
+    name: str = Field(description="The family's name.")
+    robot: str = Field(description="The robot's name.")
+    source: str = Field(description="The file that declares the family.")
+    parameters: list[Parameter] = Field(description="Each parameter and its range, in declaration order.")
+    valid: bool = Field(description="Every member is valid and no joint limit is broken.")
+    decided: bool = Field(description="Always true: a family too big to decide is a G368 error, not a report.")
+    joints: list[JointOverRange | JointOverBox] = Field(description="Each joint over the range or box.")
+    valid_set: list[ValueRange] = _absent("One parameter: the maximal intervals of valid members, in order.")
+    class_by_interval: list[ClassRange] = _absent("One parameter: the range in runs of one verdict and class.")
+    breakpoints: list[Exact] = _absent("One parameter: where the order of the stance events can change.")
+    counterexample: Counterexample | None = Field(
+        default=None, description="Several parameters: the first invalid member found; null when the box is valid.")
+    valid_boxes: list[list[Parameter]] = _absent("Several parameters: valid boxes (each exactly valid), when the "
+                                                 "whole box is not.")
+    members_checked: Count = _absent("Several parameters: the members checked, one per face of the arrangement.")
+
+
+Report = Annotated[GaitReport | TransitionReport | FamilyReport, Field(discriminator="kind")]
 
 
 class Document(_Model):
     """What `gaitc check validity --format json` and `gaitc report --format json` print."""
 
     gaitc: Literal[1] = Field(description="The format version of the document.")
-    reports: list[Report] = Field(description="One report per gait or transition named, in order.")
+    reports: list[Report] = Field(description="One report per gait, transition or family named, in order.")
     diagnostics: list[Diagnostic] = Field(description="Every diagnostic of the run.")
 
 
@@ -319,6 +418,7 @@ def schema_text(model: type[BaseModel]) -> str:
 SCHEMAS: dict[str, type[BaseModel]] = {
     "diagnostic": Diagnostic,
     "gait_report": GaitReport,
+    "family_report": FamilyReport,
     "transition_report": TransitionReport,
     "document": Document,
     "transition_document": TransitionDocument,

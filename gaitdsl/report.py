@@ -229,12 +229,12 @@ def _box_json(a) -> dict:
     f = a.family
     ce = a.counterexample
     return {
+        "joints": [_box_joint_json(f, j) for j in a.box_joints],
         "counterexample": None if ce is None else {
             "point": {p.name: _exact(x) for p, x in zip(f.params, ce[0], strict=True)}, "reason": ce[1]},
         "valid_boxes": [[{"name": p.name, "min": _exact(lo), "max": _exact(hi)}
                          for p, (lo, hi) in zip(f.params, box, strict=True)] for box in f.boxes],
         "members_checked": len(f.probes),
-        "joints": [_box_joint_json(f, j) for j in a.box_joints],
     }
 
 

@@ -22,6 +22,7 @@ from gaitdsl.document import (
     CompiledTransition,
     Diagnostic,
     Document,
+    FamilyReport,
     GaitReport,
     TransitionDocument,
     TransitionReport,
@@ -52,7 +53,7 @@ def validate(model: type[BaseModel], doc: dict) -> None:
 
 
 def report_model(report: dict) -> type[BaseModel]:
-    return GaitReport if report["kind"] == "gait" else TransitionReport
+    return {"gait": GaitReport, "transition": TransitionReport, "family": FamilyReport}[report["kind"]]
 
 
 @pytest.fixture(scope="module")
@@ -69,7 +70,7 @@ def check_document(bundled):
 
 def test_every_bundled_report_validates(bundled):
     reports = bundled.reports()
-    assert {r["kind"] for r in reports} == {"gait", "transition"}
+    assert {r["kind"] for r in reports} == {"gait", "transition", "family"}
     for r in reports:
         validate(report_model(r), r)
 
@@ -86,7 +87,7 @@ def test_check_and_report_documents_validate(command):
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
     validate(Document, doc)
-    assert {x["kind"] for x in doc["reports"]} == {"gait", "transition"}
+    assert {x["kind"] for x in doc["reports"]} == {"gait", "transition", "family"}
 
 
 def test_a_document_with_diagnostics_and_an_invalid_gait_validates(tmp_path):

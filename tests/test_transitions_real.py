@@ -67,8 +67,9 @@ def _legs(found):
 
 
 def _written_kinds(text):
-    """{leg id: kind} as written in the generated file (`leg ID KIND T1 s -> T2 s`)."""
-    return dict(re.findall(r"^    leg (\S+) (\w+) \S+ s -> \S+ s", text, flags=re.MULTILINE))
+    """{leg id: kind} as written in the generated file (`leg ID KIND T1 s -> T2 s`, its columns
+    aligned by the canonical layout, so with one space or more between them)."""
+    return dict(re.findall(r"^    leg (\S+) +(\w+) +\S+ s +-> +\S+ s", text, flags=re.MULTILINE))
 
 
 def _nominal(g, leg, period):
@@ -543,7 +544,7 @@ def test_cheetah_trotting_to_pacing_switches_in_stance(lib):
     assert ta.stance.min_count >= 2
     zero = [leg for leg, o in zip(_legs(found), found.options, strict=True) if o.kind == "pause" and o.start == o.end]
     assert zero, text
-    assert re.search(r"^    leg \S+ pause (\S+) s -> \1 s$", text, flags=re.MULTILINE)
+    assert re.search(r"^    leg \S+ +pause +(\S+) s +-> +\1 s$", text, flags=re.MULTILINE)
     _no_short_flight(found)
     A, B = found.source, found.target
     for i, o in enumerate(found.options):
@@ -654,7 +655,7 @@ def test_transition_all_includes_the_trot_and_pace_pairs(tmp_path, gaitc, folder
     # no flight shorter than 1 ms in any pair (and no tick-long lift)
     short = []
     for f in sorted(out.glob("*.gait")):
-        moves = re.findall(r"^    leg (\S+) (flight|lift) (\S+) s -> (\S+) s", f.read_text(), flags=re.MULTILINE)
+        moves = re.findall(r"^    leg (\S+) +(flight|lift) +(\S+) s +-> +(\S+) s", f.read_text(), flags=re.MULTILINE)
         for leg, kind, t1, t2 in moves:
             length = F(t2) - F(t1)
             if (kind == "flight" and 0 < length < MS) or (kind == "lift" and 0 < length < MS):

@@ -120,15 +120,18 @@ def _check_usage(path: str | None, name: str | None, all_dir: str | None, family
 
 def _wants_family(res, path: str | None, name: str | None, family: bool, samples: int | None) -> bool:
     """Whether the command draws a family: asked for (`--family`), named (`--name F`), or the
-    file declares one and no declaration is named. Usage errors for a name that is nothing,
-    and for `--samples` without a family."""
+    file (not a folder or library: `@rhex` holds a family among many gaits) declares one and no
+    declaration is named. Usage errors for a name that is nothing, and for `--samples` without
+    a family."""
     if name is not None and name not in res.analyses and name not in res.families and res.reported_families:
         others = ", ".join(res.reported) or "none"
         raise UsageError(f"--name {name}: no gait, transition or family of that name in {path} (families: "
                          f"{', '.join(res.reported_families)}; gaits and transitions: {others})")
     if family:
         return True
-    wanted = name in res.families and name not in res.analyses if name is not None else bool(res.reported_families)
+    one_file = path is not None and path.endswith(".gait")
+    wanted = (name in res.families and name not in res.analyses if name is not None
+              else bool(res.reported_families) and one_file)
     if not wanted and samples is not None:
         raise UsageError(f"--samples sets how many members of a family are drawn; {name or path} is no family")
     return wanted
