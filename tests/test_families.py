@@ -380,9 +380,10 @@ def _joint_family(tmp_path: Path, period: str, wing: str, duty: str = "0.6 - 0.0
     return f
 
 
-def _member_speeds(res, k: Fraction) -> dict[str, float]:
-    """Each joint's fastest speed in the member at k (rad/s), from gaitc's own check of that gait."""
-    g, errors = res.families["f"].family.member("m", (k,))
+def _member_speeds(res, at: Fraction | tuple[Fraction, ...]) -> dict[str, float]:
+    """Each joint's fastest speed in the member at `at` (a value of a one-parameter family, or a
+    point), rad/s, from gaitc's own check of that gait."""
+    g, errors = res.families["f"].family.member("m", at if isinstance(at, tuple) else (at,))
     assert g is not None, errors
     a = gaitdsl.analysis.analyse(g)
     f = float(g.frequency)
@@ -531,15 +532,6 @@ def _joint_box(tmp_path: Path, period: str, wing: str, duty: str = "0.6 - 0.05 k
     return f
 
 
-def _box_member_speeds(res, point: tuple[Fraction, ...]) -> dict[str, float]:
-    g, errors = res.families["f"].family.member("m", point)
-    assert g is not None, errors
-    a = gaitdsl.analysis.analyse(g)
-    f = float(g.frequency)
-    return {joint.name: max(a.curves[i][j].max_rate() * f for i in range(len(g.robot.legs)))
-            for j, joint in enumerate(g.robot.joints)}
-
-
 @pytest.mark.parametrize("period,duty,sweep", [
     ("1 s + 0.2 s q", "0.6 - 0.05 k + 0.1 q", "40 deg + 20 deg k"),
     ("0.8 s + 0.3 s k", "0.5 + 0.1 q", "30 deg + 10 deg k - 10 deg q"),
@@ -552,7 +544,7 @@ def test_joint_speed_over_a_box_is_a_bound_on_every_member(tmp_path, period, dut
     rng = random.Random(11)
     for _ in range(30):
         pt = (Fraction(rng.randint(0, 60), 60), Fraction(rng.randint(-60, 60), 60))
-        assert _box_member_speeds(res, pt)["crank"] <= crank.speed_bound * (1 + 1e-9)
+        assert _member_speeds(res, pt)["crank"] <= crank.speed_bound * (1 + 1e-9)
     js = {j["joint"]: j for j in fa.report()["joints"]}
     assert js["crank"]["speed_proven"] is True and js["wing"]["min_deg"] == pytest.approx(0)
     assert js["wing"]["max_deg"] == pytest.approx(25) and js["wing"]["angles_exact"] is True
