@@ -546,10 +546,10 @@ def _sup_on_cell(n: tuple[float, float], w: tuple[float, float], t: tuple[float,
     return best
 
 
-def _fastest_checked(family: Family, j: int) -> tuple[float, float]:
+def _fastest_checked(family: Family, j: int) -> tuple[float, tuple[Fraction, ...]]:
     """The fastest speed of joint `j` among the members checked (the probes), and where."""
-    joint, par = family.robot.joints[j], family.params[0]
-    fastest, at = 0.0, float(par.lo)
+    joint = family.robot.joints[j]
+    fastest, at = 0.0, tuple(p.lo for p in family.params)
     for probe in family.probes:
         g = probe.gait
         if g is None:
@@ -560,7 +560,7 @@ def _fastest_checked(family: Family, j: int) -> tuple[float, float]:
             except ShapeProblem:
                 continue
             if rate > fastest:
-                fastest, at = rate, float(probe.point[0])
+                fastest, at = rate, probe.point
     return fastest, at
 
 
@@ -599,7 +599,8 @@ def family_joints(family: Family) -> list[JointOverRange]:
     legs = range(len(robot.legs))
     out = []
     for j, joint in enumerate(robot.joints):
-        fastest, fastest_at = _fastest_checked(family, j)
+        fastest, fastest_point = _fastest_checked(family, j)
+        fastest_at = float(fastest_point[0])
         sup: float | None = None
         sup_at: float | None = None
         lowest = highest = None
@@ -732,6 +733,31 @@ def _segments(g: Gait, i: int, j: int) -> tuple[list[float], list[float]] | None
     return [float(x) for x in n], [float(w) for w in c.widths]
 
 
+def _speed_bound(gs: list[Gait], j: int) -> float | None:
+    """The bound of `JointOverBox.speed_bound` for joint `j` from the members at the box's
+    corners `gs`: per segment, its largest |N| over its least W·T. W·T is a product of affine
+    factors positive at the corners, so positive over the box with its least value at a
+    corner (along any line its logarithm is concave). None when the corners' curves do not
+    pair up segment for segment."""
+    periods = [float(g.period) for g in gs]
+    bound = 0.0
+    for i in range(len(gs[0].robot.legs)):
+        segs = [_segments(g, i, j) for g in gs]
+        if any(sg is None for sg in segs):
+            return None
+        ns, ws = [sg[0] for sg in segs if sg], [sg[1] for sg in segs if sg]
+        if len({len(n) for n in ns}) != 1:
+            return None
+        for k in range(len(ns[0])):
+            n_max = max(abs(n[k]) for n in ns)
+            if n_max == 0:
+                continue
+            if min(w[k] for w in ws) <= 0 or min(periods) <= 0:
+                return math.inf
+            bound = max(bound, n_max / min(w[k] * t for w, t in zip(ws, periods, strict=True)) * (1 + 1e-12))
+    return bound
+
+
 def box_joints(family: Family) -> list[JointOverBox]:
     """Each joint over the box of a family of several parameters (see `JointOverBox`)."""
     import itertools
@@ -749,39 +775,10 @@ def box_joints(family: Family) -> list[JointOverBox]:
     legs = range(len(robot.legs))
     out = []
     for j, joint in enumerate(robot.joints):
-        fastest, fastest_at = 0.0, tuple(p.lo for p in params)
-        for probe in family.probes:
-            g = probe.gait
-            for i in legs if g is not None else ():
-                assert g is not None
-                try:
-                    rate = float(build_leg_curve(g.shapes[i][j], g.steps(i), joint).max_rate()) * float(g.frequency)
-                except ShapeProblem:
-                    continue
-                if rate > fastest:
-                    fastest, fastest_at = rate, probe.point
-        bound: float | None = None
-        if whole and affine_period and all(g.shapes[i][j].kind != "cubic" for g in gs for i in legs):
-            bound = 0.0
-            for i in legs:
-                segs = [_segments(g, i, j) for g in gs]
-                if any(sg is None for sg in segs) or len({len(sg[0]) for sg in segs if sg is not None}) != 1:
-                    bound = None
-                    break
-                for k in range(len(segs[0][0])):  # type: ignore[index]
-                    n_max = max(abs(sg[0][k]) for sg in segs if sg is not None)
-                    # W·T, a product of two affine functions positive at the corners, is
-                    # positive over the box with its least value at a corner: along any line
-                    # it is concave (the factors move apart) or monotone where both are positive
-                    wt = [sg[1][k] for sg in segs if sg is not None]
-                    pos = min(wt) > 0 and min(float(g.period) for g in gs) > 0
-                    wt_min = min(w * float(g.period) for w, g in zip(wt, gs, strict=True))
-                    if n_max == 0:
-                        continue
-                    top = n_max / wt_min * (1 + 1e-12) if pos else math.inf
-                    bound = max(bound, top)
+        fastest, fastest_at = _fastest_checked(family, j)
+        exact = all(g.shapes[i][j].kind != "cubic" for g in gs for i in legs)  # (linear or buehler)
+        bound = _speed_bound(gs, j) if whole and affine_period and exact else None
         lowest = highest = None
-        exact = all(g.shapes[i][j].kind != "cubic" for g in gs for i in legs)
         if joint.kind == "limited":
             angles = [x[2] for g in gs for i in legs for x in g.shapes[i][j].keys]
             if angles:
