@@ -611,3 +611,21 @@ def test_an_affine_frequency_over_a_box_leaves_the_speed_not_proven(tmp_path):
     res = gaitdsl.check([f.as_posix()])
     assert next(j for j in res.families["f"].box_joints if j.joint == "crank").speed_bound is None
     assert "G369" in [d.code for d in res.diagnostics]
+
+
+def test_compile_at_writes_the_member_and_at_may_be_repeated(tmp_path):
+    """`compile --at` writes the member's table, byte for byte what compiling the same member
+    declared in the file writes; `--at k=… --at q=…` is `--at k=…,q=…`."""
+    params = "k in [0, 1/4], q in [0, 1/4]"
+    src = _write(tmp_path, TWO, "", params)
+    one = run_gaitc("compile", src.as_posix(), "--at", "k=1/8,q=1/4", "-f", "csv", "-o", (tmp_path / "a").as_posix())
+    two = run_gaitc("compile", src.as_posix(), "--at", "k=1/8", "--at", "q=1/4", "-f", "csv",
+                    "-o", (tmp_path / "b").as_posix())
+    assert one.returncode == 0 and two.returncode == 0, (one.stderr, two.stderr)
+    (a,), (b,) = list((tmp_path / "a").iterdir()), list((tmp_path / "b").iterdir())
+    assert a.name == b.name and a.read_bytes() == b.read_bytes()
+    declared = tmp_path / "declared.gait"
+    declared.write_text(src.read_text(encoding="utf-8") + "gait m = f(k = 1/8, q = 1/4)\n", encoding="utf-8")
+    r = run_gaitc("compile", declared.as_posix(), "-f", "csv", "-o", (tmp_path / "c").as_posix())
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "c" / "m.csv").read_bytes() == a.read_bytes()

@@ -255,21 +255,20 @@ def family(ctx: Context, d: ast.FamilyDecl) -> Family | None:
         boxes: tuple[Box, ...] = ()
     else:
         bps = []
-        plane = _Arrangement(ctx, d, names, key, _planes(events, atoms, params))
+        arr = _Arrangement(ctx, d, names, key, _planes(events, atoms, params))
         box = tuple((p.lo, p.hi) for p in params)
-        points = plane.faces(box)
+        points = arr.faces(box)
         if points is None:
             col.add(codes.FAMILY_TOO_BIG, f"family {d.name.text!r} has more than {MAX_PROBES} faces in its "
                     "parameter box where its events change order", d.name.span,
                     "narrow the parameters' ranges" + (", or fix some of them" if len(params) > 2 else ""))
             return None
-        probes = tuple(plane.probe(x) for x in points)
+        probes = tuple(arr.probe(x) for x in points)
         if all(p.gait is None for p in probes):
             _no_member(ctx, d, names, key, probes[0].point)
             return None
-        plane.box = box
-        plane.index(points)
-        boxes = () if not plane.bad else plane.valid_boxes(box, points)
+        arr.index(box, points)
+        boxes = () if not arr.bad else arr.valid_boxes(box, points)
 
     def build(name: str, point: tuple[Fraction, ...]) -> tuple[Gait | None, list[Diagnostic]]:
         with _isolated(ctx) as mine:
@@ -449,12 +448,13 @@ class _Arrangement:
                 return None
         return out
 
-    def index(self, points: list[Point]) -> None:
+    def index(self, box: Box, points: list[Point]) -> None:
         """Record the verdict of the member at each of `points` (one on every face of the
         whole box) by its face's sign vector: a face is the set of points on one side of, or
         on, each plane and wall (convex, so one face per sign vector), and validity is the
         same all over it. A sub-box's faces are then decided by lookup, with no member built."""
-        self.live = [p for p in self.planes if _meets(p, self.box)]  # the others keep one side
+        self.box = box
+        self.live = [p for p in self.planes if _meets(p, box)]  # the others keep one side
         self.by_sign = {self._sign(x): self.valid(x) for x in points}
         self.bad = [x for x in points if not self.by_sign[self._sign(x)]]
 

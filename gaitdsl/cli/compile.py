@@ -20,14 +20,18 @@ def compile_cmd(
                                               "and transition); repeat for several (-f c -f yaml)."),
     samples: int = typer.Option(1000, "--samples", metavar="N", help="Samples per table."),
     allow_invalid: bool = typer.Option(False, "--allow-invalid", help="Compile invalid gaits too."),
-    at: str = typer.Option(None, "--at", metavar="P=V,...",
-                           help="Compile the member of the file's family at these parameter values (turn=0.3)."),
-    grid: str = typer.Option(None, "--grid", metavar="P=N,...",
-                             help="With -f npz: one table of the family over N values of each parameter, from its "
-                                  "lowest to its highest (turn=21); --at fixes the others."),
+    ats: List[str] = typer.Option(None, "--at", metavar="P=V,...",
+                                  help="Compile the member of the file's family at these parameter values "
+                                       "(turn=0.3); repeat or separate with commas for several."),
+    grids: List[str] = typer.Option(None, "--grid", metavar="P=N,...",
+                                    help="With -f npz: one table of the family over N values of each parameter, "
+                                         "from its lowest to its highest (turn=21); --at fixes the others."),
     name: str = typer.Option(None, "--name", metavar="FAMILY", help="The family, when the file has several."),
 ) -> None:
     """Write checked lookup tables, DIR/NAME.EXT per gait or transition, atomically (-f ocs2: DIR/gait.info)."""
+
+    at = ",".join(ats) if ats else None  # (--at k=1 --at q=2 is --at k=1,q=2)
+    grid = ",".join(grids) if grids else None
 
     def body() -> int:
         from ..api import blocking_errors, check, compile_outputs
@@ -53,6 +57,7 @@ def compile_cmd(
                 write_all([(out / made[0], made[1])])
                 typer.echo(f"wrote {out / made[0]}")
                 return 0
+            assert at is not None  # (no --grid, so --at brought us here)
             family_member(res, fa, at)
         outputs = compile_outputs(res, out, [f.value for f in formats], samples, allow_invalid)
         emit_diagnostics(res, Fmt.text)
